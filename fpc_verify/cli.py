@@ -44,7 +44,10 @@ def _guarded(run: Callable[[argparse.Namespace], int], args: argparse.Namespace)
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``fpc-verify``: dispatch to a sub-command."""
-    parser = _Parser(prog="fpc-verify", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="fpc-verify",
+        description="Check the force/position controller of the paper for a robot and gain set.",
+    )
     parser.add_argument("--version", action="version", version=f"fpc-verify {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True

@@ -34,6 +34,7 @@ FUNCTIONS: dict[str, tuple[object, int | None]] = {
     "max": (sp.Max, None),
 }
 CONSTANTS = {"pi": sp.pi}
+MAX_EXPONENT = 64
 
 _TOKEN = re.compile(
     r"\s*(?:(?P<num>(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)|(?P<name>[A-Za-z_][A-Za-z_0-9]*)"
@@ -125,9 +126,11 @@ class _Parser:
         t = self.peek()
         if t is not None and t.text in ("**", "^"):
             self.take()
-            return (
-                base ** self.unary()
-            )  # right-associative, binds tighter than unary minus on the left
+            exponent = self.unary()  # right-associative, binds tighter than a unary minus before it
+            if exponent.is_number and abs(exponent) > MAX_EXPONENT:
+                # sympy would evaluate e.g. 10**10**10 exactly and never return
+                self.fail(f"exponent {exponent} exceeds {MAX_EXPONENT}")
+            return base**exponent
         return base
 
     def atom(self):
