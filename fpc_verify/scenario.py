@@ -71,6 +71,8 @@ class Environment:
     K_e: tuple[float, ...] | None = None
     x_e: tuple[float, ...] | None = None
     force_bound: tuple[float, ...] | None = None
+    #: a diagonal K_e as a source printed it (plane only): compared with the plane's, never used
+    printed_K_e: tuple[float, ...] | None = None
 
     def stiffness_matrix(self) -> list[list[float]]:
         """K_e in (4): diag(K_e) for a spring, stiffness * n n^T for a plane (rank one)."""
@@ -167,7 +169,7 @@ def parse_workspace(text: str, joints: list[str]) -> dict[str, Any]:
 def _diag(tab: Table, name: str, m: int, positive=True, default=None):
     if default is not None and not tab.has(name):
         return default
-    return tuple(tab.numbers(name, m, positive=positive))
+    return tuple(tab.numbers(name, m, positive=positive, nonneg=not positive))
 
 
 def _gains(tab: Table, m: int) -> Gains:
@@ -222,7 +224,9 @@ def _gains(tab: Table, m: int) -> Gains:
 def _environment(tab: Table, m: int) -> Environment:
     kind = tab.string("type", choices=("plane", "spring"))
     if kind == "plane":
-        tab.unknown_keys({"type", "point", "normal", "stiffness", "damping", "force_bound", "unit"})
+        tab.unknown_keys(
+            {"type", "point", "normal", "stiffness", "damping", "force_bound", "printed_K_e"}
+        )
         point = tuple(tab.numbers("point", m))
         normal = tab.numbers("normal", m)
         norm = math.sqrt(sum(v * v for v in normal))
@@ -235,9 +239,10 @@ def _environment(tab: Table, m: int) -> Environment:
             stiffness=tab.number("stiffness", positive=True),
             damping=tab.number("damping", 0.0, nonneg=True),
             force_bound=_diag(tab, "force_bound", m, default=()) or None,
+            printed_K_e=_diag(tab, "printed_K_e", m, positive=False, default=()) or None,
         )
     else:
-        tab.unknown_keys({"type", "K_e", "x_e", "force_bound", "unit"})
+        tab.unknown_keys({"type", "K_e", "x_e", "force_bound"})
         env = Environment(
             "spring",
             K_e=tuple(tab.numbers("K_e", m, positive=True)),
