@@ -106,9 +106,7 @@ def run(args: argparse.Namespace) -> int:
             else:
                 print(f"{k} = {sp.sstr(v)}")
         if "detJ" in model:
-            print(
-                "C_x = (J^-T C - H_x Jdot) J^-1  (3), J^-1 = adjJ / detJ; valid where detJ != 0"
-            )
+            print("C_x = (J^-T C - H_x Jdot) J^-1  (3), J^-1 = adjJ / detJ; valid where detJ != 0")
         for p in robot.parameters:
             print(f"  {p.symbol} = {sp.sstr(p.value)} [{p.unit}] {p.note}")
         return 0
