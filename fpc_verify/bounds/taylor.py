@@ -1,0 +1,400 @@
+"""Taylor models in ball arithmetic: the enclosure engine of :mod:`.interval`.
+
+A :class:`TM` on a box ``c + dz``, |dz_i| <= r_i, is a polynomial of degree <= k in dz with arb
+coefficients plus a remainder bound R >= 0: at every point of the box the exact function lies
+in P(dz) + [-R, R]. Arithmetic keeps the degree-<=k part and moves everything else into R,
+bounded by magnitudes over the box. The dependency problem of naive interval arithmetic
+(x - x != 0) thus only reaches the O(r^(k+1)) remainder: expressions with heavy cancellation,
+like det(H - t J^T J) or the task-space C_x built through J^-1, are enclosed about as tightly as
+their own Taylor polynomial.
+
+Soundness rests on python-flint's arb (every ball operation is outward rounded) and on these
+elementary bounds:
+  * product: with S_m(a) = sum over monomials of degree m of |a_alpha| r^alpha, the dropped
+    terms of P_a P_b are at most sum_{i + j > k} S_i(a) S_j(b); remainders add
+    R_a |P_b| + |P_a| R_b + R_a R_b, where |P| <= |a_0| + sum_m S_m;
+  * f(a0 + u) = sum_{m <= k} f^(m)(a0) u^m / m! + f^(k+1)(xi) u^(k+1) / (k+1)! with |u| <= U over
+    the box and xi in a0 + [-U, U] (Taylor's theorem, Lagrange remainder); the coefficients and
+    the bound of f^(k+1)/(k+1)! on that range come from arb power series (``arb_series``).
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import combinations_with_replacement
+
+from flint import arb, arb_series
+
+_ZERO = arb(0)
+_ONE = arb(1)
+
+
+def _mag(x) -> arb:
+    return x.abs_upper()
+
+
+class Tables:
+    """Monomials of degree <= k in d variables and their multiplication table."""
+
+    _cache: dict[tuple[int, int], Tables] = {}
+
+    def __init__(self, d: int, k: int):
+        self.d, self.k = d, k
+        monos = [(0,) * d]
+        for m in range(1, k + 1):
+            for combo in combinations_with_replacement(range(d), m):
+                e = [0] * d
+                for i in combo:
+                    e[i] += 1
+                monos.append(tuple(e))
+        self.monos = monos
+        self.index = {e: i for i, e in enumerate(monos)}
+        self.deg = [sum(e) for e in monos]
+        self.M = len(monos)
+        self.var = [self.index[tuple(1 if j == i else 0 for j in range(d))] for i in range(d)]
+        self.rows = []
+        for ia, ea in enumerate(monos):
+            row = []
+            for ib, eb in enumerate(monos):
+                if self.deg[ia] + self.deg[ib] <= k:
+                    row.append((ib, self.index[tuple(x + y for x, y in zip(ea, eb, strict=True))]))
+            self.rows.append(row)
+        # Degree-2 structure for lower(): pure squares and mixed pairs.
+        self.square = {}
+        self.mixed = []
+        self.linear = {}
+        for i, e in enumerate(monos):
+            if self.deg[i] == 1:
+                self.linear[e.index(1)] = i
+            elif self.deg[i] == 2:
+                nz = [j for j, x in enumerate(e) if x]
+                if len(nz) == 1:
+                    self.square[nz[0]] = i
+                else:
+                    self.mixed.append((i, nz[0], nz[1]))
+
+    @classmethod
+    def get(cls, d: int, k: int) -> Tables:
+        t = cls._cache.get((d, k))
+        if t is None:
+            t = cls._cache[(d, k)] = Tables(d, k)
+        return t
+
+
+class Box:
+    """The box of one evaluation: radii, their monomial products, the tables."""
+
+    __slots__ = ("radii", "rpow", "tab")
+
+    def __init__(self, radii: list[arb], k: int):
+        self.radii = list(radii)
+        self.tab = Tables.get(len(radii), k)
+        rp = []
+        for e in self.tab.monos:
+            p = _ONE
+            for ri, x in zip(self.radii, e, strict=True):
+                if x:
+                    p = p * ri**x
+            rp.append(p)
+        self.rpow = rp
+
+
+class TM:
+    """sum_alpha c_alpha dz^alpha (degree <= k) + [-R, R] over the box ``ctx``."""
+
+    __slots__ = ("c", "R", "ctx", "_s", "_nz")
+
+    def __init__(self, c, R, ctx: Box):
+        self.c = c
+        self.R = R  # arb ball; its upper endpoint bounds the remainder
+        self.ctx = ctx
+        self._s = None
+
+    @staticmethod
+    def variable(centre: float, index: int, ctx: Box) -> TM:
+        c = [_ZERO] * ctx.tab.M
+        c[0] = arb(centre)
+        c[ctx.tab.var[index]] = _ONE
+        return TM(c, _ZERO, ctx)
+
+    @property
+    def c0(self) -> arb:
+        return self.c[0]
+
+    def sums(self) -> list[arb]:
+        """[|c_0|, S_1, ..., S_k]: magnitude of each degree's part over the box."""
+        s = self._s
+        if s is None:
+            tab = self.ctx.tab
+            s = [_ZERO] * (tab.k + 1)
+            rp = self.ctx.rpow
+            deg = tab.deg
+            s[0] = _mag(self.c[0])
+            nz = [0] if not self.c[0].is_zero() else []
+            for i in range(1, tab.M):
+                c = self.c[i]
+                if not c.is_zero():
+                    nz.append(i)
+                    s[deg[i]] = s[deg[i]] + _mag(c) * rp[i]
+            self._s = s
+            self._nz = nz
+        return s
+
+    def bound(self) -> arb:
+        """|f| over the box: |P| + R."""
+        t = self.R
+        for x in self.sums():
+            t = t + x
+        return t
+
+    def __add__(self, o):
+        if isinstance(o, TM):
+            return TM([a + b for a, b in zip(self.c, o.c, strict=True)], self.R + o.R, self.ctx)
+        c = list(self.c)
+        c[0] = c[0] + o
+        return TM(c, self.R, self.ctx)
+
+    __radd__ = __add__
+
+    def __sub__(self, o):
+        if isinstance(o, TM):
+            return TM([a - b for a, b in zip(self.c, o.c, strict=True)], self.R + o.R, self.ctx)
+        c = list(self.c)
+        c[0] = c[0] - o
+        return TM(c, self.R, self.ctx)
+
+    def __rsub__(self, o):
+        c = [-a for a in self.c]
+        c[0] = c[0] + o
+        return TM(c, self.R, self.ctx)
+
+    def __neg__(self):
+        return TM([-a for a in self.c], self.R, self.ctx)
+
+    def _scale(self, s):
+        if not isinstance(s, arb):
+            s = arb(s)  # an int or float constant: exact
+        if s.is_zero():
+            return _ZERO
+        return TM([a * s for a in self.c], self.R * _mag(s), self.ctx)
+
+    def nonzero(self) -> list[int]:
+        """Indices of the coefficients that are not exactly zero."""
+        s = self.sums()  # computes _nz as a side effect
+        del s
+        return self._nz
+
+    def __mul__(self, o):
+        if not isinstance(o, TM):
+            return self._scale(o)
+        tab = self.ctx.tab
+        a, b = self.c, o.c
+        na, nb = self.nonzero(), o.nonzero()
+        if len(na) > len(nb):
+            a, b, na, nb = b, a, nb, na
+        c = [_ZERO] * tab.M
+        rows = tab.rows
+        if len(nb) == tab.M:
+            for ia in na:
+                ca = a[ia]
+                for ib, ic in rows[ia]:
+                    c[ic] = c[ic] + ca * b[ib]
+        else:
+            bset = set(nb)
+            for ia in na:
+                ca = a[ia]
+                for ib, ic in rows[ia]:
+                    if ib in bset:
+                        c[ic] = c[ic] + ca * b[ib]
+        sa, sb = self.sums(), o.sums()
+        k = tab.k
+        R = _ZERO
+        for i in range(1, k + 1):
+            for j in range(k + 1 - i, k + 1):
+                R = R + sa[i] * sb[j]
+        Ra, Rb = self.R, o.R
+        if not (Ra.is_zero() and Rb.is_zero()):
+            Pa = sum(sa[1:], sa[0])
+            Pb = sum(sb[1:], sb[0])
+            R = R + Ra * Pb + Pa * Rb + Ra * Rb
+        return TM(c, R, self.ctx)
+
+    __rmul__ = __mul__
+
+    def compose(self, f) -> TM:
+        """f(self) for an arb_series method name ``f`` ("sin", "cos", "exp", ...)."""
+        k = self.ctx.tab.k
+        c0 = self.c[0]
+        u = TM([_ZERO] + self.c[1:], self.R, self.ctx)
+        U = u.bound()
+        if not U.is_finite():
+            return TM([arb("nan")] * len(self.c), arb("inf"), self.ctx)
+        rng = c0 + arb(0, U.upper())
+        coef = _series(f, c0, k + 1)
+        rem = _series(f, rng, k + 2)[k + 1]
+        out = TM([coef[0]] + [_ZERO] * (len(self.c) - 1), _ZERO, self.ctx)
+        power = u
+        for m in range(1, k + 1):
+            out = out + power._scale(coef[m])
+            if m < k:
+                power = power * u
+        return TM(out.c, out.R + _mag(rem) * U ** (k + 1), self.ctx)
+
+    def reciprocal(self) -> TM:
+        return self.compose("inv")
+
+    def __truediv__(self, o):
+        if isinstance(o, TM):
+            return self * o.reciprocal()
+        return self._scale(_ONE / o)
+
+    def __rtruediv__(self, o):
+        return self.reciprocal()._scale(o)
+
+    def __pow__(self, n):
+        if not isinstance(n, int):
+            raise TypeError("TM ** needs an integer exponent")
+        if n < 0:
+            return (self ** (-n)).reciprocal()
+        if n == 0:
+            return TM([_ONE] + [_ZERO] * (len(self.c) - 1), _ZERO, self.ctx)
+        out, base = None, self
+        while n:
+            if n & 1:
+                out = base if out is None else out * base
+            n >>= 1
+            if n:
+                base = base * base
+        return out
+
+    def range(self) -> arb:
+        """An enclosure of the function over the box."""
+        return self.c[0] + arb(0, (self.bound() - self.sums()[0]).upper())
+
+    def lower(self) -> arb:
+        """A lower bound of the function over the box (use the ball's lower endpoint).
+
+        Each coordinate's part c_i t + c_ii t^2 is minimised exactly over |t| <= r_i; mixed
+        quadratic terms count at -|c_ij| r_i r_j, terms of degree >= 3 at -S_m, the remainder
+        at -R.
+        """
+        tab = self.ctx.tab
+        rad, rp, c = self.ctx.radii, self.ctx.rpow, self.c
+        lo = c[0] - self.R
+        for idx, _, _ in tab.mixed:
+            lo = lo - _mag(c[idx]) * rp[idx]
+        s = self.sums()
+        for m in range(3, tab.k + 1):
+            lo = lo - s[m]
+        for i in range(tab.d):
+            b = c[tab.linear[i]]
+            a = c[tab.square[i]] if tab.k >= 2 else _ZERO
+            ri = rad[i]
+            mb = _mag(b)
+            edge = a.lower().min(_ZERO) * ri * ri - mb * ri  # valid for any sign of a
+            if a > 0:
+                if mb >= 2 * a * ri:  # vertex outside: the minimum is at an endpoint
+                    edge = a * ri * ri - mb * ri
+                else:
+                    edge = edge.max(-(b * b) / (4 * a))
+            lo = lo + edge
+        return lo
+
+    def looseness(self, rel: list[float]) -> list[float]:
+        """Per coordinate, how much of the gap between lower() and the true minimum it causes.
+
+        Linear and pure quadratic terms are minimised exactly; mixed and higher terms are
+        charged to the coordinates they contain, the remainder in proportion to ``rel`` (each
+        coordinate's width relative to the whole domain).
+        """
+        tab = self.ctx.tab
+        out = [0.0] * tab.d
+        rp = self.ctx.rpow
+        for i, e in enumerate(tab.monos):
+            if tab.deg[i] < 2 or (tab.deg[i] == 2 and max(e) == 2) or self.c[i].is_zero():
+                continue
+            w = float(_mag(self.c[i]) * rp[i])
+            for j, x in enumerate(e):
+                if x:
+                    out[j] += w
+        total = sum(rel) or 1.0
+        R = float(self.R.upper()) if self.R.is_finite() else math.inf
+        return [o + R * w / total for o, w in zip(out, rel, strict=True)]
+
+    def truncate(self, k: int, ctx: Box) -> TM:
+        """The same function as a degree-``k`` TM on ``ctx`` (same variables and box)."""
+        s = self.sums()
+        R = self.R
+        for m in range(k + 1, len(s)):
+            R = R + s[m]
+        tab = ctx.tab
+        c = [_ZERO] * tab.M
+        for i, e in enumerate(self.ctx.tab.monos):
+            if self.ctx.tab.deg[i] <= k:
+                c[tab.index[e]] = self.c[i]
+        return TM(c, R, ctx)
+
+
+def _series(f: str, x: arb, n: int) -> list[arb]:
+    """Taylor coefficients f^(m)(x) / m!, m < n, enclosing all points of the ball x."""
+    s = arb_series([x, 1], prec=n)
+    try:
+        out = 1 / s if f == "inv" else getattr(s, f)()
+    except (ValueError, ZeroDivisionError):  # e.g. 1/x on a range containing 0
+        return [arb("nan")] * n
+    co = out.coeffs()
+    return co + [_ZERO] * (n - len(co))
+
+
+def restrict(z: list, n: int, k: int) -> list:
+    """Degree-``k`` TMs of the first ``n`` variables alone, on the same box."""
+    if not z or not isinstance(z[0], TM):
+        return z[:n]
+    ctx = Box(z[0].ctx.radii[:n], k)
+    return [TM.variable(z[i].c[0], i, ctx) for i in range(n)]
+
+
+_PROMOTE: dict = {}
+
+
+def promote(x, full):
+    """A TM of the first variables, re-expressed (and truncated) on the box of TM ``full``."""
+    if not isinstance(x, TM) or not isinstance(full, TM):
+        return x
+    src, dst = x.ctx.tab, full.ctx.tab
+    key = (src.d, src.k, dst.d, dst.k)
+    plan = _PROMOTE.get(key)
+    if plan is None:
+        plan = []
+        for i, e in enumerate(src.monos):
+            if src.deg[i] <= dst.k:
+                plan.append((i, dst.index[e + (0,) * (dst.d - src.d)]))
+        _PROMOTE[key] = plan
+    s = x.sums()
+    R = x.R
+    for m in range(dst.k + 1, len(s)):
+        R = R + s[m]
+    c = [_ZERO] * dst.M
+    for i, j in plan:
+        c[j] = x.c[i]
+    return TM(c, R, full.ctx)
+
+
+def tm_sin(x: TM) -> TM:
+    return x.compose("sin")
+
+
+def tm_cos(x: TM) -> TM:
+    return x.compose("cos")
+
+
+def tm_exp(x: TM) -> TM:
+    return x.compose("exp")
+
+
+def tm_sqrt(x: TM) -> TM:
+    return x.compose("sqrt")
+
+
+def tm_atan(x: TM) -> TM:
+    return x.compose("atan")
