@@ -28,7 +28,15 @@ from fpc_verify.saturation import (
 )
 
 SETTINGS = settings(max_examples=40, deadline=None)
-mp.mp.dps = 60
+
+
+@pytest.fixture(autouse=True)
+def _sixty_digits():
+    # mpmath's precision is global state: other modules (sympy's evalf among them) may leave it
+    # lower, so each test sets its own instead of relying on an import-time assignment.
+    with mp.workdps(60):
+        yield
+
 
 # --- independent re-implementations -------------------------------------------------------
 

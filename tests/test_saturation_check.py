@@ -100,8 +100,8 @@ def test_sin_is_not_monotone_and_the_pair_is_real():
         sp.Rational,
         re.search(r"x1 = (\S+) < x2 = (\S+) ", r.item("def1.nondecreasing").evidence).groups(),
     )
-    mp.mp.dps = 30
-    assert x1 < x2 and mp.sin(mp.mpf(x1.p) / x1.q) > mp.sin(mp.mpf(x2.p) / x2.q)
+    with mp.workdps(30):
+        assert x1 < x2 and mp.sin(mp.mpf(x1.p) / x1.q) > mp.sin(mp.mpf(x2.p) / x2.q)
     assert status(r, "item1") == REFUTED and status(r, "item5") == REFUTED
     assert status(r, "def1.lipschitz") == NOT_REFUTED  # no proof engine for it: said honestly
     assert r.exit_code(False) == 1
@@ -179,7 +179,6 @@ def test_eq8_with_gains_in_the_checker():
 
 
 def test_enclosures_contain_true_values_and_refuse_false_claims():
-    mp.mp.dps = 40
     e = sp.tanh(X / 3) * sp.atan(X) + sp.sqrt(1 + X**2) - sp.Abs(X - 1) + sp.Min(X, 2)
     for q in (sp.Rational(-7, 3), sp.Rational(1, 7), sp.Integer(5)):
         v = at_point(e, q)
