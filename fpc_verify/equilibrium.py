@@ -270,19 +270,7 @@ def locate(scenario, image: WorkspaceImage | None = None) -> Equilibrium:
     if found is None:
         X = [interval(u, v) for u, v in zip(a, b, strict=True)]
         if image is not None and not image.may_contain(X):
-            return Equilibrium(
-                REFUTED,
-                tuple(a),
-                tuple(b),
-                None,
-                None,
-                None,
-                True,
-                -math.inf,
-                None,
-                f"x* in {_fmt(a)}..{_fmt(b)} lies outside every enclosure "
-                "of x(W): the equilibrium (17) is not in the workspace",
-            )
+            return _outside_workspace(a, b)
         return verify(scenario, kin, a, b, None, None)
     res = None
     for r in (1e-9, 1e-8, 1e-7, 1e-6, 1e-5):
@@ -292,23 +280,28 @@ def locate(scenario, image: WorkspaceImage | None = None) -> Equilibrium:
     return res
 
 
+def _outside_workspace(a, b) -> Equilibrium:
+    """The refutation when the box holding x* misses every enclosure of x(W)."""
+    return Equilibrium(
+        REFUTED,
+        tuple(a),
+        tuple(b),
+        None,
+        None,
+        None,
+        True,
+        -math.inf,
+        None,
+        f"x* in {_fmt(a)}..{_fmt(b)} lies outside every enclosure "
+        "of x(W): the equilibrium (17) is not in the workspace",
+    )
+
+
 def recheck(scenario, image: WorkspaceImage, stored: dict) -> Equilibrium:
     """Re-verify a saved :class:`Equilibrium` (its ``to_dict()``) without any search."""
     a, b = list(stored["x_lower"]), list(stored["x_upper"])
     if stored.get("q_star") is None and stored.get("status") == REFUTED:
         X = [interval(u, v) for u, v in zip(a, b, strict=True)]
         if not image.may_contain(X):
-            return Equilibrium(
-                REFUTED,
-                tuple(a),
-                tuple(b),
-                None,
-                None,
-                None,
-                True,
-                -math.inf,
-                None,
-                f"x* in {_fmt(a)}..{_fmt(b)} lies outside every enclosure "
-                "of x(W): the equilibrium (17) is not in the workspace",
-            )
+            return _outside_workspace(a, b)
     return verify(scenario, image.kin, a, b, stored.get("q_star"), stored.get("radius"))
