@@ -230,7 +230,8 @@ def test_sigma_s_definition(lm, a, b):
     x1, x2 = min(a, b), max(a, b)
     y1, y2 = sat_s(x1, L, M), sat_s(x2, L, M)
     assert y1 <= y2 and y2 - y1 <= mpq(x2 - x1) * (1 + mp.mpf(10) ** -50)
-    assert abs(sat_s(a, L, M)) <= mpq(M)
+    # tanh(big) rounds to 1 at 60 digits, and L + (M - L) then misses M by an ulp
+    assert abs(sat_s(a, L, M)) <= mpq(M) * (1 + mp.mpf(10) ** -50)
     if a != 0:
         assert mpq(a) * sat_s(a, L, M) > 0
     if abs(a) <= L:

@@ -12,6 +12,7 @@ import math
 from ..certify import CERTIFIED, certify_scenario
 from ..errors import InputError
 from ..recheck import document, jsonable, save
+from ..report import command_line, report_path, write_report
 from ..scenario import load_scenario
 
 NAME = "certify"
@@ -49,6 +50,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="sampled estimates only, no sound bounds (fast; never certifies)",
     )
     p.add_argument("--no-repairs", action="store_true", help="do not search for repairs")
+    p.add_argument(
+        "--report",
+        type=report_path,
+        metavar="FILE",
+        help="also write a report (.html, .tex or .pdf): certificate, proof check, simulation",
+    )
 
 
 def compute(args: argparse.Namespace):
@@ -70,6 +77,10 @@ def compute(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
     scenario, cert = compute(args)
+    if args.report:
+        write_report(
+            args.report, scenario, certificate=cert, argv=command_line("certify-gains", args)
+        )
     if args.out:
         try:
             save(document(cert, scenario, args.set, args.workspace), args.out)
