@@ -47,6 +47,12 @@ class Equilibrium:
     radius: float | None  # half-width of the Krawczyk box around q~
     evidence: str
 
+    @classmethod
+    def unproved(cls, status, xl, xu, unique, radius, evidence, q_star=None) -> Equilibrium:
+        """A result with no proved enclosure of q* (so no margin to the workspace boundary)."""
+        q_star = None if q_star is None else tuple(q_star)
+        return cls(status, xl, xu, None, None, q_star, unique, -math.inf, radius, evidence)
+
     def to_dict(self) -> dict:
         out = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
         out["margin"] = None if math.isinf(self.margin) else self.margin  # JSON has no inf
@@ -190,44 +196,28 @@ def verify(
     xl, xu = tuple(float(v) for v in a), tuple(float(v) for v in b)
     where = f"x* in {_fmt(xl)}..{_fmt(xu)} (phi_j changes sign, ball arithmetic)"
     if not all(signs):
-        return Equilibrium(
+        return Equilibrium.unproved(
             NOT_REFUTED,
             xl,
             xu,
-            None,
-            None,
-            None,
             unique,
-            -math.inf,
             radius,
             f"no certified sign change of phi_j (17) in {_fmt(xl)}..{_fmt(xu)}",
         )
     if q_star is None or radius is None:
-        return Equilibrium(
-            NOT_REFUTED,
-            xl,
-            xu,
-            None,
-            None,
-            None,
-            unique,
-            -math.inf,
-            radius,
-            where + "; no q* in W found",
+        return Equilibrium.unproved(
+            NOT_REFUTED, xl, xu, unique, radius, where + "; no q* in W found"
         )
     X = [interval(lo, hi) for lo, hi in zip(a, b, strict=True)]
     if not krawczyk(kin, X, list(q_star), radius):
-        return Equilibrium(
+        return Equilibrium.unproved(
             NOT_REFUTED,
             xl,
             xu,
-            None,
-            None,
-            tuple(q_star),
             unique,
-            -math.inf,
             radius,
             where + f"; Krawczyk test failed at q~ = {_fmt(q_star)}",
+            q_star=q_star,
         )
     ql = tuple(v - radius for v in q_star)
     qu = tuple(v + radius for v in q_star)
@@ -282,15 +272,11 @@ def locate(scenario, image: WorkspaceImage | None = None) -> Equilibrium:
 
 def _outside_workspace(a, b) -> Equilibrium:
     """The refutation when the box holding x* misses every enclosure of x(W)."""
-    return Equilibrium(
+    return Equilibrium.unproved(
         REFUTED,
         tuple(a),
         tuple(b),
-        None,
-        None,
-        None,
         True,
-        -math.inf,
         None,
         f"x* in {_fmt(a)}..{_fmt(b)} lies outside every enclosure "
         "of x(W): the equilibrium (17) is not in the workspace",
