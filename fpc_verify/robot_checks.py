@@ -340,6 +340,34 @@ def _check_det(robot: Robot, tm: TaskModel, workspace):
     return st, ev
 
 
+def _property7_task(
+    name: str, cond: str, secs: float, status: str, evidence: str, quad_status: str, quad_ev: str
+) -> list[RobotCheck]:
+    """The two task-space Property 7 results: Hdot_x = C_x + C_x^T, and its quadratic form (61)."""
+    return [
+        RobotCheck(
+            "P7.task",
+            name,
+            "Hdot_x = C_x + C_x^T (Property 7, task space)",
+            status,
+            evidence,
+            True,
+            cond,
+            secs,
+        ),
+        RobotCheck(
+            "P7.task.quadratic",
+            name,
+            "v^T (Hdot_x - 2 C_x) v = 0 for every v",
+            quad_status,
+            quad_ev,
+            True,
+            cond,
+            0.0,
+        ),
+    ]
+
+
 def _task_checks(robot: Robot, tm: TaskModel, name: str) -> list[RobotCheck]:
     """Property 7 in task space and the symmetry of C_x, as numerator identities (exact)."""
     out = []
@@ -386,30 +414,14 @@ def _task_checks(robot: Robot, tm: TaskModel, name: str) -> list[RobotCheck]:
         quad_ok = ring.reduce(quad).is_zero()
         if not bad and quad_ok:
             secs = time.perf_counter() - t0
-            out.append(
-                RobotCheck(
-                    "P7.task",
-                    name,
-                    "Hdot_x = C_x + C_x^T (Property 7, task space)",
-                    PROVED,
-                    f"numerator identity reduced to 0 exactly, {label} ({ring.ctx.nvars()} "
-                    "variables)",
-                    True,
-                    cond,
-                    secs,
-                )
-            )
-            out.append(
-                RobotCheck(
-                    "P7.task.quadratic",
-                    name,
-                    "v^T (Hdot_x - 2 C_x) v = 0 for every v",
-                    PROVED,
-                    f"reduced to 0 exactly, {label}",
-                    True,
-                    cond,
-                    0.0,
-                )
+            out += _property7_task(
+                name,
+                cond,
+                secs,
+                PROVED,
+                f"numerator identity reduced to 0 exactly, {label} ({ring.ctx.nvars()} variables)",
+                PROVED,
+                f"reduced to 0 exactly, {label}",
             )
             break
         if values is not None:
@@ -425,29 +437,14 @@ def _task_checks(robot: Robot, tm: TaskModel, name: str) -> list[RobotCheck]:
             )
             r = check_identity(expr, name="numerator of Hdot_x - C_x - C_x^T", extra=qd)
             secs = time.perf_counter() - t0
-            out.append(
-                RobotCheck(
-                    "P7.task",
-                    name,
-                    "Hdot_x = C_x + C_x^T (Property 7, task space)",
-                    r.status,
-                    r.evidence,
-                    True,
-                    cond,
-                    secs,
-                )
-            )
-            out.append(
-                RobotCheck(
-                    "P7.task.quadratic",
-                    name,
-                    "v^T (Hdot_x - 2 C_x) v = 0 for every v",
-                    PROVED if quad_ok else r.status,
-                    "reduced to 0 exactly" if quad_ok else r.evidence,
-                    True,
-                    cond,
-                    0.0,
-                )
+            out += _property7_task(
+                name,
+                cond,
+                secs,
+                r.status,
+                r.evidence,
+                PROVED if quad_ok else r.status,
+                "reduced to 0 exactly" if quad_ok else r.evidence,
             )
     out.append(_cx_symmetric(robot, tm, name, v, w, cond))
     return out

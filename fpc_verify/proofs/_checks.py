@@ -108,6 +108,16 @@ def _evaluator(exprs: Sequence[sp.Expr], extra: Sequence[sp.Basic] = ()):
     return syms, [arb_compile(e, syms) for e in exprs]
 
 
+def _gap_refuted(m: int, val, values: dict, symbols) -> Outcome:
+    """An inequality step refuted: the gap is negative at a point meeting its hypotheses."""
+    return Outcome(
+        REFUTED,
+        f"m = {m}: gap = {val.str(6, radius=False)} < 0 at a point satisfying "
+        f"the hypotheses ({_point_text(values, symbols)})",
+        "adversarial search",
+    )
+
+
 def _point_text(values: dict, symbols) -> str:
     keep = [s for s in symbols if s in values][:14]
     more = "" if len(keep) == len([s for s in symbols if s in values]) else ", ..."
@@ -162,12 +172,7 @@ def certificate(
             bad = sample_gap(c, gap, [], samples, 7, sampler, **sample_kw)
             if bad is not None:
                 _, val, v, syms, n = bad
-                return Outcome(
-                    REFUTED,
-                    f"m = {m}: gap = {val.str(6, radius=False)} < 0 at a point satisfying "
-                    f"the hypotheses ({_point_text(v, syms)})",
-                    "adversarial search",
-                )
+                return _gap_refuted(m, val, v, syms)
             return Outcome(
                 NOT_REFUTED,
                 f"m = {m}: certificate does not match the gap ({res.evidence}); "
@@ -185,12 +190,7 @@ def certificate(
         if bad is not None:
             k, val, v, syms, n = bad
             if k == 0:
-                return Outcome(
-                    REFUTED,
-                    f"m = {m}: gap = {val.str(6, radius=False)} < 0 at a point satisfying "
-                    f"the hypotheses ({_point_text(v, syms)})",
-                    "adversarial search",
-                )
+                return _gap_refuted(m, val, v, syms)
             return Outcome(
                 NOT_REFUTED,
                 f"m = {m}: certificate term '{cert[k - 1][2]}' is negative "
