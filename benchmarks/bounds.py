@@ -3,7 +3,7 @@
 Usage: ``python benchmarks/bounds.py [--samples N] [--only NAME ...] [--exact-velocity]``
 
 For every scenario file in ``robots/`` (a file with a ``[scenario]`` table) it runs, in this
-process, :func:`fpc_verify.bounds.workspace_constants` first with ``sound=False`` (sampling
+process, :func:`fpc_verify.search.workspace_constants` first with ``sound=False`` (sampling
 and local refinement only: the baseline), then with sound bounds, and prints both times, their
 ratio, and per constant the sampled value, the sound bound, their relative gap, the number of
 leaves / boxes of the subdivision and the method; then the time to re-check every witness.
@@ -27,9 +27,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from fpc_verify.bounds import recheck_bound, workspace_constants  # noqa: E402
-from fpc_verify.bounds.constants import models  # noqa: E402
-from fpc_verify.scenario import load_scenario  # noqa: E402
+from fpc_verify.kernel.witness import recheck_bound  # noqa: E402
+from fpc_verify.model.scenario import load_scenario  # noqa: E402
+from fpc_verify.search import workspace_constants  # noqa: E402
+from fpc_verify.search.constants import models  # noqa: E402
 
 
 def scenarios(only: list[str]) -> list[Path]:

@@ -21,12 +21,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from fpc_verify.bounds import workspace_constants  # noqa: E402
 from fpc_verify.certify import CERTIFIED, certify  # noqa: E402
-from fpc_verify.certify_conditions import _shape_report  # noqa: E402
-from fpc_verify.env_range import WorkspaceImage, force_law  # noqa: E402
-from fpc_verify.repairs import propose  # noqa: E402
-from fpc_verify.scenario import load_scenario  # noqa: E402
+from fpc_verify.model.scenario import load_scenario  # noqa: E402
+from fpc_verify.paper.conditions import _shape_report  # noqa: E402
+from fpc_verify.paper.env_range import WorkspaceImage, force_law  # noqa: E402
+from fpc_verify.search import workspace_constants  # noqa: E402
+from fpc_verify.search.repairs import propose  # noqa: E402
 
 TARGETS = {
     "scara_experiment.toml": 20.0,

@@ -5,7 +5,7 @@
 1. every robot-specific check for the three bundled robots (all configurations), seconds each;
 2. every robot-independent step of fpc_verify/proofs, seconds in total and the slowest ones;
 3. the naive baseline: ``sympy.simplify(Hdot_x - C_x - C_x.T)`` on the same robots (the full
-   quotients of fpc_verify.model.TaskModel), in a subprocess stopped at ``--limit`` seconds
+   quotients of fpc_verify.model.symbolic.TaskModel), in a subprocess stopped at ``--limit`` seconds
    (default 120), and the ratio against the exact numerator check ``P7.task``;
 4. the whole command line for all bundled robots and scenarios, against the 60 s target.
 
@@ -28,8 +28,8 @@ SCENARIOS = ["scara_experiment.toml", "anthropomorphic3_simulation.toml", "scara
 
 NAIVE = """
 import sys, time, sympy as sp
-from fpc_verify.robot import load_robot
-from fpc_verify.model import JointModel, TaskModel, time_derivative
+from fpc_verify.model.robot import load_robot
+from fpc_verify.model.symbolic import JointModel, TaskModel, time_derivative
 r = load_robot(sys.argv[1]).substituted()
 jm = JointModel(r); tm = TaskModel(jm)
 t0 = time.perf_counter()
@@ -65,9 +65,9 @@ def main() -> None:
     ap.add_argument("--skip-naive", action="store_true")
     args = ap.parse_args()
 
-    from fpc_verify.proof import run_steps
-    from fpc_verify.robot import load_robot
-    from fpc_verify.robot_checks import check_robot
+    from fpc_verify.model.robot import load_robot
+    from fpc_verify.paper.proof import run_steps
+    from fpc_verify.paper.robot_checks import check_robot
 
     print("1. robot-specific checks (all configurations)")
     p7 = {}

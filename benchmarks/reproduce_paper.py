@@ -13,8 +13,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from fpc_verify.scenario import load_scenario  # noqa: E402
-from fpc_verify.simulate import CONTROLLERS, simulate  # noqa: E402
+from fpc_verify.model.scenario import load_scenario  # noqa: E402
+from fpc_verify.sim.simulate import CONTROLLERS, simulate  # noqa: E402
 
 # Table 2 and section 5.2 of the paper: (velocity estimator, numerical differentiation)
 PAPER = {

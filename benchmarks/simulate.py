@@ -27,16 +27,16 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from fpc_verify.codegen import kernel_path  # noqa: E402
-from fpc_verify.reference_sim import reference_run  # noqa: E402
-from fpc_verify.scenario import load_scenario  # noqa: E402
-from fpc_verify.simulate import simulate, simulate_batch  # noqa: E402
+from fpc_verify.model.scenario import load_scenario  # noqa: E402
+from fpc_verify.sim.codegen import kernel_path  # noqa: E402
+from fpc_verify.sim.reference import reference_run  # noqa: E402
+from fpc_verify.sim.simulate import simulate, simulate_batch  # noqa: E402
 
 _FIRST_CALL = """
 import time
 t = time.perf_counter()
-from fpc_verify.scenario import load_scenario
-from fpc_verify.simulate import simulate
+from fpc_verify.model.scenario import load_scenario
+from fpc_verify.sim.simulate import simulate
 simulate(load_scenario({path!r}), record=False)
 print(time.perf_counter() - t)
 """

@@ -1,5 +1,5 @@
 """``python -m fpc_verify`` is ``fpc-verify``."""
 
-from .cli import run_main
+from fpc_verify.cli import run_main
 
 run_main()

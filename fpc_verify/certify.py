@@ -1,7 +1,7 @@
 """Proposition 1 and section 4 of the paper for one scenario, evaluated soundly: the Certificate.
 
 Every derived quantity is computed in arb ball arithmetic from the sound workspace constants of
-:mod:`fpc_verify.bounds` (each enclosed between its sound end and its attained, sampled end) and
+:mod:`fpc_verify.search` (each enclosed between its sound end and its attained, sampled end) and
 from the gains (each a ball holding both the decimal written and its float):
 
     beta_F (23) = max_j sigma'_FjM k_Fj k_ej      beta_P (24) = max_j sigma'_PjM k_Pj
@@ -42,15 +42,24 @@ from dataclasses import dataclass, field
 
 from flint import arb, ctx
 
-from . import certify_sdp
-from .arb_expr import PREC, Enclosure, ball, hi_float, interval, lo_float, mid_float, rational_ball
-from .certify_conditions import conditions_for
-from .certify_text import statement
-from .env_range import WorkspaceImage, force_law
-from .equilibrium import locate
-from .equilibrium import recheck as recheck_equilibrium
-from .saturation import make_saturation
-from .status import NOT_REFUTED, PROVED
+from fpc_verify.kernel.arb import (
+    PREC,
+    Enclosure,
+    ball,
+    hi_float,
+    interval,
+    lo_float,
+    mid_float,
+    rational_ball,
+)
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED
+from fpc_verify.model.saturation import make_saturation
+from fpc_verify.paper.conditions import conditions_for
+from fpc_verify.paper.env_range import WorkspaceImage, force_law
+from fpc_verify.paper.equilibrium import locate
+from fpc_verify.paper.equilibrium import recheck as recheck_equilibrium
+from fpc_verify.paper.statement import statement
+from fpc_verify.search import single_matrix as certify_sdp
 
 CERTIFIED, NOT_CERTIFIED, NOT_APPLICABLE = "certified", "not certified", "not applicable"
 EPS_KEYS = ("eps_1", "eps_2", "eps_3", "eps_4", "eps_M")
@@ -174,7 +183,7 @@ def constant_balls(bounds: dict) -> tuple[dict[str, arb | None], dict[str, arb],
     """Per constant: the enclosure [sound end, attained end] (None if no sound end), the attained
     end as a point, and whether the sound end is proved.
 
-    ``bounds`` maps names to :class:`fpc_verify.bounds.Bound` objects or their ``to_dict()``.
+    ``bounds`` maps names to :class:`fpc_verify.search.Bound` objects or their ``to_dict()``.
     """
     iv, att, proved = {}, {}, {}
     for name, b in bounds.items():
@@ -341,7 +350,7 @@ def certify(
     Parameters
     ----------
     scenario
-        A :class:`fpc_verify.scenario.Scenario`.
+        A :class:`fpc_verify.model.scenario.Scenario`.
     bounds
         ``workspace_constants(robot, scenario.workspace, ...)``: they do not depend on the gains,
         so repairs reuse them.
@@ -412,7 +421,8 @@ def certify(
     return cert
 
 
-#: Corrections to the paper this certificate uses, with the proof steps (fpc_verify.proofs) that
+#: Corrections to the paper this certificate uses, with the proof steps (fpc_verify.paper.proofs)
+#: that
 #: refute the printed form and prove the corrected one (tests/test_certify.py re-runs them).
 CORRECTION_STEPS = {"P1.34": "P1.34c", "P1.27e": "P1.27c", "P1.33": "P1.33c", "S4.39": "S4.39c"}
 CORRECTIONS = [
@@ -508,7 +518,7 @@ def certify_scenario(
     Parameters
     ----------
     scenario
-        A validated :class:`fpc_verify.scenario.Scenario`.
+        A validated :class:`fpc_verify.model.scenario.Scenario`.
     samples
         Samples for the sampled estimates (default 20000).
     progress
@@ -518,9 +528,9 @@ def certify_scenario(
     repairs
         Search for the smallest changes that certify when the verdict is not ``certified``.
     """
-    from .bounds import workspace_constants  # heavy: imported only for a real run
-    from .progress import Progress
-    from .repairs import propose
+    from fpc_verify.progress import Progress
+    from fpc_verify.search import workspace_constants  # heavy: imported only for a real run
+    from fpc_verify.search.repairs import propose
 
     samples = 20000 if samples is None else samples
     with Progress("workspace constants", enabled=None if progress else False) as bar:

@@ -2,7 +2,7 @@
 
 The bar is a callable, so it can be handed to any computation as ``progress=``:
 ``bar(done, total)``, ``bar(done, total, label)``, ``bar(fraction)`` or
-``bar(fraction, message)`` (the form :func:`fpc_verify.bounds.workspace_constants` uses).
+``bar(fraction, message)`` (the form :func:`fpc_verify.search.workspace_constants` uses).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ of it. :func:`recheck` uses exact or ball arithmetic only, no solver and no samp
 
 1. the files still hash to the stored values, and the scenario reloads to the stored gains,
    environment, targets, torque limits and workspace;
-2. every bound is re-verified from its witness with :func:`fpc_verify.bounds.recheck_bound`;
+2. every bound is re-verified from its witness with :func:`fpc_verify.search.recheck_bound`;
 3. the whole certificate is recomputed from the stored bounds by
    :func:`fpc_verify.certify.certify` in ``given`` mode (the SDP's eps and alpha are re-checked
    by Sylvester's criterion in arb, the equilibrium by sign changes and the Krawczyk test), and
@@ -28,8 +28,8 @@ import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from . import __version__
-from .errors import InputError
+from fpc_verify import __version__
+from fpc_verify.errors import InputError
 
 FORMAT = "fpc-verify certificate 1"
 #: Not recomputed by recheck (advice, or what recheck reads as input, or paths as typed, which
@@ -187,9 +187,9 @@ def load(path: str | Path) -> dict:
 
 def recheck(path: str | Path) -> RecheckReport:
     """Re-verify a saved certificate; see the module docstring for the four steps."""
-    from .bounds import recheck_bound
-    from .certify import certify
-    from .scenario import load_scenario
+    from fpc_verify.certify import certify
+    from fpc_verify.kernel.witness import recheck_bound
+    from fpc_verify.model.scenario import load_scenario
 
     src = str(path)
     doc = load(path)

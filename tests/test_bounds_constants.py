@@ -1,7 +1,7 @@
-"""Workspace constants of fpc_verify.bounds against independent computations.
+"""Workspace constants of fpc_verify.search against independent computations.
 
 The SCARA's J, H and F are typed in here from the paper's (50)-(52) and Table 3, C_x is built
-from finite differences of H and J (not from fpc_verify.model), and the eigenvalue / norm
+from finite differences of H and J (not from fpc_verify.model.symbolic), and the eigenvalue / norm
 definitions are evaluated with numpy. The sound bounds must never be on the wrong side of any
 of these values.
 """
@@ -15,13 +15,14 @@ import numpy as np
 import pytest
 from flint import arb
 
-from fpc_verify.bounds import Bound, recheck_bound, workspace_constants
-from fpc_verify.bounds.arbmodel import ArbModel
-from fpc_verify.bounds.pointwise import other_side
-from fpc_verify.bounds.sampling import values
 from fpc_verify.errors import InputError
-from fpc_verify.model import NumericModel
-from fpc_verify.robot import load_robot
+from fpc_verify.kernel.arbmodel import ArbModel
+from fpc_verify.kernel.pointwise import other_side
+from fpc_verify.kernel.witness import recheck_bound
+from fpc_verify.model.robot import load_robot
+from fpc_verify.model.symbolic import NumericModel
+from fpc_verify.search import Bound, workspace_constants
+from fpc_verify.search.sampling import values
 
 ROOT = Path(__file__).resolve().parents[1]
 SCARA = ROOT / "robots" / "scara.toml"

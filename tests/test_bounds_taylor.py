@@ -1,4 +1,4 @@
-"""Ball arithmetic and Taylor models of fpc_verify.bounds: enclosures must contain the truth."""
+"""Ball arithmetic and Taylor models of fpc_verify.search: enclosures must contain the truth."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from flint import arb
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fpc_verify.bounds.balls import arb_lambdify, exact_arb, hi_float, lo_float
-from fpc_verify.bounds.interval import check_tree, leaves_of, lower_bound, prove_positive
-from fpc_verify.bounds.taylor import TM, Box, promote, restrict
+from fpc_verify.kernel.balls import arb_lambdify, exact_arb, hi_float, lo_float
+from fpc_verify.kernel.interval import check_tree, leaves_of, lower_bound, prove_positive
+from fpc_verify.kernel.taylor import TM, Box, promote, restrict
 
 x, y, z = sp.symbols("x y z", real=True)
 EXPRS = [

@@ -1,4 +1,4 @@
-"""Witnesses of fpc_verify.bounds: re-checks pass on genuine bounds and fail on tampered ones."""
+"""Witnesses of fpc_verify.search: re-checks pass on genuine bounds and fail on tampered ones."""
 
 from __future__ import annotations
 
@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 from flint import fmpq
 
-from fpc_verify.bounds import recheck_bound, workspace_constants
-from fpc_verify.bounds.sdp import check_sos, propose
-from fpc_verify.bounds.trigpoly import ldl_psd, nf, trig_poly
-from fpc_verify.robot import load_robot
+from fpc_verify.kernel.trigpoly import ldl_psd, nf, trig_poly
+from fpc_verify.kernel.witness import recheck_bound
+from fpc_verify.model.robot import load_robot
+from fpc_verify.search import workspace_constants
+from fpc_verify.search.sdp import check_sos, propose
 
 ROOT = Path(__file__).resolve().parents[1]
 DEG = np.pi / 180
@@ -114,8 +115,8 @@ def test_trig_normal_form_and_ldl():
 
 def test_global_gravity_bound_pelican():
     """Property 2 over R^n: 2 pi-periodic g, bound proved on one period, checked at far q."""
-    from fpc_verify.bounds import global_gravity_bounds
-    from fpc_verify.model import NumericModel
+    from fpc_verify.model.symbolic import NumericModel
+    from fpc_verify.search import global_gravity_bounds
 
     pel = load_robot(ROOT / "robots" / "pelican.toml")
     G = global_gravity_bounds(pel, samples=1024)

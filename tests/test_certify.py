@@ -9,9 +9,9 @@ import math
 import pytest
 
 from fpc_verify.certify import CERTIFIED, NOT_APPLICABLE, NOT_CERTIFIED, certify
-from fpc_verify.env_range import WorkspaceImage, force_law
-from fpc_verify.scenario import load_scenario
-from fpc_verify.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.model.scenario import load_scenario
+from fpc_verify.paper.env_range import WorkspaceImage, force_law
 
 from .conftest import ROBOTS
 
@@ -28,7 +28,7 @@ _IMAGES: dict = {}
 
 def constants_for(sc) -> dict:
     """Sound workspace constants, shared by every certify test module (gain-independent)."""
-    from fpc_verify.bounds import workspace_constants
+    from fpc_verify.search import workspace_constants
 
     key = (sc.robot.source, tuple(sc.workspace))
     if key not in _CONSTANTS:
@@ -181,7 +181,7 @@ def test_certificate_is_plain_data(spring):
 def test_corrections_match_the_proof_check():
     """Each correction the certificate uses: the printed step is refuted, its correction proved."""
     from fpc_verify.certify import CORRECTION_STEPS
-    from fpc_verify.proof import proof_modules, run_step
+    from fpc_verify.paper.proof import proof_modules, run_step
 
     wanted = set(CORRECTION_STEPS) | set(CORRECTION_STEPS.values()) | {"SM.vdot", "SM.small_eps"}
     found = {}

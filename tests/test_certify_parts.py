@@ -10,14 +10,20 @@ import numpy as np
 import pytest
 from flint import arb
 
-from fpc_verify.arb_expr import Enclosure, ball, compile_arb, gsf_arb, hi_float, lo_float
-from fpc_verify.certify_sdp import Q_matrix, algebra_claims, eps_Q_closed, pd_proved, verify
-from fpc_verify.env_range import WorkspaceImage, force_law
-from fpc_verify.equilibrium import locate, phi_functions
-from fpc_verify.model import NumericModel
-from fpc_verify.saturation import make_saturation
-from fpc_verify.scenario import load_scenario
-from fpc_verify.status import PROVED, REFUTED
+from fpc_verify.kernel.arb import Enclosure, ball, compile_arb, gsf_arb, hi_float, lo_float
+from fpc_verify.kernel.status import PROVED, REFUTED
+from fpc_verify.model.saturation import make_saturation
+from fpc_verify.model.scenario import load_scenario
+from fpc_verify.model.symbolic import NumericModel
+from fpc_verify.paper.env_range import WorkspaceImage, force_law
+from fpc_verify.paper.equilibrium import locate, phi_functions
+from fpc_verify.search.single_matrix import (
+    Q_matrix,
+    algebra_claims,
+    eps_Q_closed,
+    pd_proved,
+    verify,
+)
 
 from .conftest import ROBOTS
 
@@ -151,7 +157,7 @@ def test_saturations_scale_exactly_with_M():
     """The identity the certificate uses to check one normalised shape per saturation kind."""
     import sympy as sp
 
-    from fpc_verify.saturation import X
+    from fpc_verify.model.saturation import X
 
     L, M, x = sp.symbols("L M x", positive=True)
     r = L / M

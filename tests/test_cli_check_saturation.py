@@ -8,7 +8,7 @@ import subprocess
 import pytest
 
 from fpc_verify.cli import main
-from fpc_verify.status import STATUSES
+from fpc_verify.kernel.status import STATUSES
 
 
 def run(capsys, *argv):

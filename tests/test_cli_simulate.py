@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from fpc_verify.cli import main
-from fpc_verify.commands.simulate import JSON_KEYS
+from fpc_verify.cli.simulate import JSON_KEYS
 
 DATA = Path(__file__).parent / "data"
 PLANE = str(DATA / "sim_scara_plane.toml")

@@ -6,7 +6,7 @@ import pytest
 import sympy as sp
 
 from fpc_verify.errors import InputError
-from fpc_verify.expr import parse_expr
+from fpc_verify.model.expr import parse_expr
 
 q = sp.Symbol("q", real=True)
 

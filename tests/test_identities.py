@@ -8,8 +8,8 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fpc_verify.identities import TrigRing, arb_compile, check_identity, to_arb
-from fpc_verify.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.kernel.identities import TrigRing, arb_compile, check_identity, to_arb
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 
 q1, q2, q3, x, y = sp.symbols("q1 q2 q3 x y", real=True)
 p = sp.Symbol("p", positive=True)

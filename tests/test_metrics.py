@@ -10,7 +10,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from fpc_verify.metrics import (
+from fpc_verify.model.scenario import load_scenario
+from fpc_verify.sim.metrics import (
     contact_onset,
     equilibrium,
     l2_norm,
@@ -20,7 +21,6 @@ from fpc_verify.metrics import (
     sigma_inverse,
     supplied_energy,
 )
-from fpc_verify.scenario import load_scenario
 
 DATA = Path(__file__).parent / "data"
 ROBOTS = Path(__file__).parent.parent / "robots"

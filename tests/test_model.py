@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from fpc_verify.model import JointModel, NumericModel, TaskModel, christoffel_C
-from fpc_verify.robot import load_robot
+from fpc_verify.model.robot import load_robot
+from fpc_verify.model.symbolic import JointModel, NumericModel, TaskModel, christoffel_C
 
 from .conftest import ROBOTS
 

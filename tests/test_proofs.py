@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from fpc_verify.proof import Outcome, ProofReport, Step, check_all, proof_modules, run_steps
-from fpc_verify.saturation import make_saturation
-from fpc_verify.status import NOT_REFUTED, PROVED, REFUTED, STATUSES
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, STATUSES
+from fpc_verify.model.saturation import make_saturation
+from fpc_verify.paper.proof import Outcome, ProofReport, Step, check_all, proof_modules, run_steps
 
 
 @pytest.fixture(scope="module")
@@ -248,7 +248,7 @@ def test_27_V_is_not_zero_at_the_equilibrium():
 
 
 def test_34_counterexample_model_rechecked_in_floats():
-    from fpc_verify.proofs.proposition1_vdot import counterexample_34_model
+    from fpc_verify.paper.proofs.proposition1_vdot import counterexample_34_model
 
     ce = counterexample_34_model()
     Dm = [np.array(M.tolist(), dtype=float) for M in ce["D"]]

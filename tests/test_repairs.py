@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from fpc_verify.certify import CERTIFIED, certify
-from fpc_verify.repairs import propose, round_down, round_up
-from fpc_verify.scenario import load_scenario
+from fpc_verify.model.scenario import load_scenario
+from fpc_verify.search.repairs import propose, round_down, round_up
 
 from .test_certify import DATA, PLANE, PLANE_BOX, SPRING, constants_for, image_for, run
 

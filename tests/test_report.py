@@ -13,12 +13,12 @@ from pathlib import Path
 
 import pytest
 
+from fpc_verify.model.scenario import load_scenario
 from fpc_verify.report import gather, render, render_html, render_latex
 from fpc_verify.report.data import Unavailable
 from fpc_verify.report.latex import escape_tex
 from fpc_verify.report.plots import decimate, nice_ticks
 from fpc_verify.report.provenance import machine_paths, redact
-from fpc_verify.scenario import load_scenario
 from tests.test_report_support import (
     NASTY,
     SCENARIOS,

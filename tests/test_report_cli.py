@@ -16,9 +16,9 @@ import pytest
 import fpc_verify.report.compute as compute
 import fpc_verify.report.latex as latex
 from fpc_verify.cli import main
+from fpc_verify.model.scenario import load_scenario
 from fpc_verify.report import command_line, report_path, write_report
 from fpc_verify.report.data import Unavailable
-from fpc_verify.scenario import load_scenario
 from tests.test_report_support import (
     SCENARIOS,
     StrictHTMLChecker,
@@ -96,11 +96,13 @@ def test_write_report_computes_what_is_missing(tmp_path, fake_results):
 
 def test_missing_api_is_reported_and_exit_1(tmp_path, fake_results, monkeypatch, capsys):
     monkeypatch.setattr(
-        compute, "run_proofs", lambda sc: Unavailable("proof check", "fpc_verify.proof is missing")
+        compute,
+        "run_proofs",
+        lambda sc: Unavailable("proof check", "paper.proof is missing"),
     )
     out = tmp_path / "r.html"
     assert main(["report", str(SCENARIOS["scara"]), "-o", str(out), "--quiet"]) == 1
-    assert "proof check unavailable: fpc_verify.proof is missing" in out.read_text()
+    assert "proof check unavailable: paper.proof is missing" in out.read_text()
     assert "warning: proof check unavailable" in capsys.readouterr().err
 
 
@@ -191,7 +193,7 @@ def test_report_help_runs():
 
 
 def test_simulator_refusal_becomes_a_section_note(monkeypatch):
-    import fpc_verify.simulate as simulate_mod
+    import fpc_verify.sim.simulate as simulate_mod
     from fpc_verify.errors import InputError
 
     def refuse(sc, controller="estimator", record=True, options=None):

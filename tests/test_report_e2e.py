@@ -11,10 +11,10 @@ import tempfile
 
 import pytest
 
+from fpc_verify.model.scenario import load_scenario
 from fpc_verify.report import build_report, render_html, render_latex
 from fpc_verify.report.data import HEADLINES
 from fpc_verify.report.latex import compile_pdf
-from fpc_verify.scenario import load_scenario
 from tests.test_report_support import ROOT, SCENARIOS, StrictHTMLChecker
 
 pytestmark = pytest.mark.slow

@@ -12,9 +12,9 @@ import zlib
 import numpy as np
 import pytest
 
+from fpc_verify.model.scenario import load_scenario
 from fpc_verify.report import gather, render_html, render_latex
 from fpc_verify.report.latex import compile_pdf
-from fpc_verify.scenario import load_scenario
 from tests.test_report_support import (
     SCENARIOS,
     certificate_dict,

@@ -1,8 +1,9 @@
 """Small inputs for the report tests, shaped like the public results of issues 4-6.
 
 The certificate and proof-check dicts follow the ``to_dict()`` contracts of
-``fpc_verify.certify.Certificate`` and ``fpc_verify.proof.ProofReport``; the simulation results
-are the real :class:`fpc_verify.simulate.SimulationResult` / ``Trajectory`` dataclasses filled
+``fpc_verify.certify.Certificate`` and ``fpc_verify.paper.proof.ProofReport``; the simulation
+results
+are the real :class:`fpc_verify.sim.simulate.SimulationResult` / ``Trajectory`` dataclasses filled
 with short synthetic signals. They test the report's views, never the results themselves.
 """
 
@@ -17,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fpc_verify.simulate import SimulationResult, Trajectory
+from fpc_verify.sim.simulate import SimulationResult, Trajectory
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = {

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from fpc_verify.model import JointModel, NumericModel
-from fpc_verify.robot import load_robot
-from fpc_verify.robot_checks import check_robot
-from fpc_verify.scenario import load_scenario
-from fpc_verify.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.model.robot import load_robot
+from fpc_verify.model.scenario import load_scenario
+from fpc_verify.model.symbolic import JointModel, NumericModel
+from fpc_verify.paper.robot_checks import check_robot
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data"

@@ -10,8 +10,8 @@ import pytest
 
 from fpc_verify.cli import main
 from fpc_verify.errors import InputError
-from fpc_verify.robot import load_robot
-from fpc_verify.scenario import load_scenario
+from fpc_verify.model.robot import load_robot
+from fpc_verify.model.scenario import load_scenario
 
 from .conftest import ROBOTS
 

@@ -18,7 +18,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from fpc_verify.errors import InputError
-from fpc_verify.saturation import (
+from fpc_verify.model.saturation import (
     BumpSaturation,
     X,
     from_expression,

@@ -12,11 +12,11 @@ import sympy as sp
 from flint import arb
 
 from fpc_verify.errors import InputError
-from fpc_verify.saturation import X, from_expression, sigma_h, sigma_s
-from fpc_verify.saturation_check import DEFINITION, STATEMENTS, check_saturation
-from fpc_verify.saturation_enclosure import at_point, prove_ge
-from fpc_verify.saturation_kappa import check_kappa
-from fpc_verify.status import NOT_REFUTED, PROVED, REFUTED, STATUSES, Claim
+from fpc_verify.kernel.enclosure1d import at_point, prove_ge
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, STATUSES, Claim
+from fpc_verify.model.saturation import X, from_expression, sigma_h, sigma_s
+from fpc_verify.paper.saturation_check import DEFINITION, STATEMENTS, check_saturation
+from fpc_verify.paper.saturation_kappa import check_kappa
 
 ALL_IDS = list(STATEMENTS)
 

@@ -13,13 +13,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fpc_verify import codegen
-from fpc_verify.metrics import sigma, supplied_energy, trajectory_metrics
-from fpc_verify.model import NumericModel
-from fpc_verify.reference_sim import reference_run
-from fpc_verify.robot import load_robot
-from fpc_verify.scenario import load_scenario
-from fpc_verify.simulate import SimOptions, simulate, simulate_batch
+from fpc_verify.model.robot import load_robot
+from fpc_verify.model.scenario import load_scenario
+from fpc_verify.model.symbolic import NumericModel
+from fpc_verify.sim import codegen
+from fpc_verify.sim.metrics import sigma, supplied_energy, trajectory_metrics
+from fpc_verify.sim.reference import reference_run
+from fpc_verify.sim.simulate import SimOptions, simulate, simulate_batch
 
 DATA = Path(__file__).parent / "data"
 ROBOTS = Path(__file__).parent.parent / "robots"
@@ -217,7 +217,7 @@ def test_generated_module_lives_in_the_cache_not_the_package(tmp_path):
 
 @pytest.mark.parametrize("kind", ["sigma_h", "sigma_s"])
 def test_kernel_saturations_agree_with_the_saturation_module(kind):
-    saturation = pytest.importorskip("fpc_verify.saturation")
+    saturation = pytest.importorskip("fpc_verify.model.saturation")
     mod = codegen.load_kernel(load_robot(ROBOTS / "scara.toml"))
     L, M = 2.25, 2.5
     ref = saturation.make_saturation(kind, M, L if kind == "sigma_s" else None)

@@ -14,11 +14,11 @@ import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from ..errors import InputError
-from .compute import compute_all
-from .data import SECTIONS, Unavailable, gather
-from .html import render_html
-from .latex import compile_pdf, render_latex, require_pdflatex
+from fpc_verify.errors import InputError
+from fpc_verify.report.compute import compute_all
+from fpc_verify.report.data import SECTIONS, Unavailable, gather
+from fpc_verify.report.html import render_html
+from fpc_verify.report.latex import compile_pdf, render_latex, require_pdflatex
 
 FORMATS = {".html": "html", ".htm": "html", ".tex": "tex", ".pdf": "pdf"}
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from ..errors import InputError
-from .data import Unavailable
+from fpc_verify.errors import InputError
+from fpc_verify.report.data import Unavailable
 
 CONTROLLERS = ("estimator", "backward-difference")
 
@@ -23,27 +23,27 @@ def _missing(what: str, api: str, exc: Exception) -> Unavailable:
 def run_certificate(scenario, samples: int | None = None, progress: bool = False):
     """``fpc_verify.certify.certify_scenario`` (issue 5), or Unavailable."""
     try:
-        from ..certify import certify_scenario
+        from fpc_verify.certify import certify_scenario
     except ImportError as exc:
         return _missing("certificate", "fpc_verify.certify.certify_scenario", exc)
     return certify_scenario(scenario, samples=samples, progress=progress)
 
 
 def run_proofs(scenario):
-    """``fpc_verify.proof.check_all`` (issue 4) for this scenario, or Unavailable."""
+    """``fpc_verify.paper.proof.check_all`` (issue 4) for this scenario, or Unavailable."""
     try:
-        from ..proof import check_all
+        from fpc_verify.paper.proof import check_all
     except ImportError as exc:
-        return _missing("proof check", "fpc_verify.proof.check_all", exc)
+        return _missing("proof check", "fpc_verify.paper.proof.check_all", exc)
     return check_all([], [scenario])
 
 
 def run_simulations(scenario, controllers: tuple[str, ...] = CONTROLLERS):
-    """``fpc_verify.simulate.simulate`` (issue 6) for each controller, trajectories kept."""
+    """``fpc_verify.sim.simulate.simulate`` (issue 6) for each controller, trajectories kept."""
     try:
-        from ..simulate import simulate
+        from fpc_verify.sim.simulate import simulate
     except ImportError as exc:
-        return _missing("simulation", "fpc_verify.simulate.simulate", exc)
+        return _missing("simulation", "fpc_verify.sim.simulate.simulate", exc)
     try:
         return [simulate(scenario, c, record=True) for c in controllers]
     except InputError as exc:  # e.g. q(0) singular: the rest of the report still stands

@@ -1,7 +1,8 @@
 """One plain dict with everything a report shows, gathered from the three results.
 
-Inputs are the results of issue 4 (:func:`fpc_verify.proof.check_all`), issue 5
-(:func:`fpc_verify.certify.certify_scenario`) and issue 6 (:func:`fpc_verify.simulate.simulate`),
+Inputs are the results of issue 4 (:func:`fpc_verify.paper.proof.check_all`), issue 5
+(:func:`fpc_verify.certify.certify_scenario`) and issue 6
+(:func:`fpc_verify.sim.simulate.simulate`),
 as objects or their ``to_dict()``. A result that could not be computed is an
 :class:`Unavailable`: its section then says so, with the reason; nothing is made up.
 The dict holds only str, numbers, bools, None, lists and dicts; the HTML and LaTeX views are
@@ -15,16 +16,11 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
-from ..status import NOT_REFUTED, PROVED, REFUTED
-from .mathview import model_view
-from .plots import CONTROLLER_LABEL, figures
-from .provenance import provenance, redact
-from .results import (
-    Unavailable,
-    as_dict,
-    certificate_view,
-    proofs_view,
-)
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.report.mathview import model_view
+from fpc_verify.report.plots import CONTROLLER_LABEL, figures
+from fpc_verify.report.provenance import provenance, redact
+from fpc_verify.report.results import Unavailable, as_dict, certificate_view, proofs_view
 
 #: the first words of a report: a gain set outside Proposition 1 is not certified either
 HEADLINES = {

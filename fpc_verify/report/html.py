@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import jinja2
 
-from .svg import svg_plot
-from .templating import loader, num
+from fpc_verify.report.svg import svg_plot
+from fpc_verify.report.templating import loader, num
 
 
 def environment() -> jinja2.Environment:

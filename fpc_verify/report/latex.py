@@ -20,9 +20,9 @@ from pathlib import Path
 
 import jinja2
 
-from ..errors import InputError
-from .plots import geometry
-from .templating import loader, num
+from fpc_verify.errors import InputError
+from fpc_verify.report.plots import geometry
+from fpc_verify.report.templating import loader, num
 
 PLOT_W, PLOT_H = 440.0, 175.0
 PDFLATEX_HELP = (

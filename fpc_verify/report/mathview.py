@@ -11,7 +11,7 @@ import sympy as sp
 from sympy.printing.conventions import split_super_sub
 from sympy.printing.mathml import mathml
 
-from ..model import JointModel
+from fpc_verify.model.symbolic import JointModel
 
 WHOLE_MAX = 420  # LaTeX characters: above this a matrix is shown entry by entry
 ROW_MAX = 140  # LaTeX characters of one matrix row shown whole

@@ -17,8 +17,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
-from ..tomlio import read_toml
+from fpc_verify import __version__
+from fpc_verify.model.tomlio import read_toml
 
 REDACTED = "<path>"
 

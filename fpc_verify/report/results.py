@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ..status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 
 VERDICT_CLASS = {"certified": "ok", "not certified": "bad", "not applicable": "bad"}
 ROBOT_CHECK_SHOWN = ("id", "robot", "statement", "status", "evidence", "required")

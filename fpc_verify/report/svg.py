@@ -6,7 +6,7 @@ data coordinates into SVG user units (y grows downwards) and formats the polylin
 
 from __future__ import annotations
 
-from .plots import geometry
+from fpc_verify.report.plots import geometry
 
 WIDTH, HEIGHT = 880.0, 300.0
 

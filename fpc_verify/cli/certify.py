@@ -1,0 +1,217 @@
+"""``certify-gains SCENARIO`` (= ``fpc-verify certify``): do Proposition 1 and (41) cover the gains?
+
+Exit status: 0 certified, 1 not certified or not applicable, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+from fpc_verify.certify import CERTIFIED, certify_scenario
+from fpc_verify.errors import InputError
+from fpc_verify.model.scenario import load_scenario
+from fpc_verify.recheck import document, jsonable, save
+from fpc_verify.report import command_line, report_path, write_report
+
+NAME = "certify"
+HELP = (
+    "certify a gain set: Proposition 1 (stability) and (41) (no torque saturation) on the "
+    "scenario's workspace, with sound bounds"
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file (TOML)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of tables")
+    p.add_argument("--workspace", help='joint box in degrees, e.g. "q1=20:70,q2=-80:-30"')
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="K=V",
+        help="override a scenario field before validation, e.g. gains.B=[0.1,0.1]",
+    )
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=20000,
+        help="samples for the sampled estimates (default 20000)",
+    )
+    p.add_argument(
+        "--out",
+        metavar="CERT.json",
+        help="save the certificate with every bound's witness (see `fpc-verify recheck`)",
+    )
+    p.add_argument(
+        "--sampled-only",
+        action="store_true",
+        help="sampled estimates only, no sound bounds (fast; never certifies)",
+    )
+    p.add_argument("--no-repairs", action="store_true", help="do not search for repairs")
+    p.add_argument(
+        "--report",
+        type=report_path,
+        metavar="FILE",
+        help="also write a report (.html, .tex or .pdf): certificate, proof check, simulation",
+    )
+
+
+def compute(args: argparse.Namespace):
+    """Scenario, certificate (with repairs) for the parsed command line."""
+    if args.samples < 1:
+        raise InputError(
+            "command line", "--samples", f"must be a positive integer, got {args.samples}"
+        )
+    scenario = load_scenario(args.scenario, args.set, args.workspace)
+    cert = certify_scenario(
+        scenario,
+        args.samples,
+        progress=True,
+        sound=not args.sampled_only,
+        repairs=not args.no_repairs,
+    )
+    return scenario, cert
+
+
+def run(args: argparse.Namespace) -> int:
+    scenario, cert = compute(args)
+    if args.report:
+        write_report(
+            args.report, scenario, certificate=cert, argv=command_line("certify-gains", args)
+        )
+    if args.out:
+        try:
+            save(document(cert, scenario, args.set, args.workspace), args.out)
+        except OSError as exc:
+            raise InputError(
+                "command line", "--out", f"cannot write {args.out}: {exc.strerror}"
+            ) from None
+    if args.json:
+        print(json.dumps(jsonable(cert.to_dict()), indent=1, allow_nan=False))
+    else:
+        print(render(cert))
+        if args.out:
+            print(
+                f"\ncertificate saved to {args.out} (check it with: fpc-verify recheck {args.out})"
+            )
+    return 0 if cert.verdict == CERTIFIED else 1
+
+
+# ----------------------------------------------------------------------------- text view
+
+
+def _g(x, width: int = 12) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return f"{'-':>{width}}"
+    return f"{x:>{width}.6g}"
+
+
+def _enc(e: dict | None, sampled: float | None = None) -> str:
+    if not e:
+        if sampled is not None:
+            return f"~{sampled:.6g} (sampled estimate, not a bound)"
+        return "not evaluated"
+    lo, hi = f"{e['lower']:.6g}", f"{e['upper']:.6g}"
+    return lo if lo == hi else f"[{lo}, {hi}]"
+
+
+def render(cert) -> str:
+    """The human report: constants, derived quantities, eps side by side, conditions, verdict."""
+    d = cert.to_dict()
+    L = []
+    ws = ", ".join(
+        f"{j} in [{math.degrees(b[0]):.4g}, {math.degrees(b[1]):.4g}] deg"
+        for j, b in d["workspace"].items()
+    )
+    L += [
+        f"{d['scenario']}  ({d['source']})",
+        f"workspace W: {ws}; environment: {d['environment']}",
+        "",
+    ]
+    L.append("Workspace constants (Properties 2-6, det J) on W:")
+    L.append(f"  {'name':<9}{'sampled':>12}{'sound lower':>14}{'sound upper':>14}  status")
+    for name, b in d["constants"].items():
+        L.append(
+            f"  {name:<9}{_g(b.get('sampled'))}  {_g(b.get('lower'))}  {_g(b.get('upper'))}"
+            f"  {b.get('status')} ({'lower' if b.get('side') == 'lower' else 'upper'} bound "
+            "matters)"
+        )
+    q = d["quantities"]
+    L += ["", "Derived quantities (ball arithmetic, sound enclosure):"]
+    for k, label in (
+        ("beta_F", "beta_F (23)"),
+        ("beta_P", "beta_P (24)"),
+        ("beta_d", "beta_d (25)"),
+        ("kappa", "kappa (8)"),
+        ("B_FP", "B_FP (26)"),
+        ("beta_M", "beta_M (26)*"),
+        ("u_M", "u_M (41)"),
+        ("lhs_41", "LHS of (41)"),
+    ):
+        L.append(f"  {label:<14}{_enc(q.get(k), d['attained'].get(k))}")
+    if d.get("kappa_min") is not None:
+        L.append(f"  {'kappa_min':<14}{d['kappa_min']:.6g}  (smallest kappa with (8))")
+    e = d["eps"]
+    sdp = d.get("sdp") or {}
+    L += [
+        "",
+        f"  {'epsilon':<10}{'paper (18)-(22), split blocks (36)':<38}single matrix Q(eps) (SDP)",
+    ]
+    for k in ("eps_1", "eps_2", "eps_3", "eps_4"):
+        L.append(f"  {k:<10}{_enc(e.get(k), d['attained'].get(k))}")
+    right = sdp.get("status", "not evaluated") if sdp else "not evaluated"
+    if e.get("eps_M_sdp"):
+        es = e["eps_M_sdp"]
+        right = f"eps_M_sdp = {es['value']:.6g} (alpha = {es['alpha']:.4g})"
+        if e.get("eps_M") and e["eps_M"]["lower"] > 0:
+            right += f", {es['value'] / e['eps_M']['lower']:.3g} x the paper's"
+    L.append(f"  {'eps_M':<10}{_enc(e.get('eps_M'), d['attained'].get('eps_M')):<38}{right}")
+    if sdp.get("eps_sup"):
+        L.append(f"  {'':<48}sup eps (closed form) = {_enc(sdp['eps_sup'])}")
+    L += ["", "Conditions (margin = lhs - rhs, > 0 when it holds; sound lower bound):"]
+    L.append(
+        f"  {'id':<7}{'lhs':>12}{'rhs':>12}{'margin':>12}  {'holds':<6}{'status':<12}condition"
+    )
+    for c in d["conditions"]:
+        L.append(
+            f"  {c['id']:<7}{_g(c['lhs'])}{_g(c['rhs'])}{_g(c['margin'])}  "
+            f"{'yes' if c['holds'] else 'no':<6}{c['status']:<12}{c['title']}"
+        )
+    for ne in d["not_evaluated"]:
+        L.append(f"  not evaluated: {ne}")
+    L += [
+        "",
+        f"VERDICT: {d['verdict'].upper()}  (Proposition 1: {d['proposition_1']}; "
+        f"section 4 / (41): {d['section_4']})",
+    ]
+    if d["reasons"]:
+        L.append("Why:")
+        L += [f"  - {r}" for r in d["reasons"]]
+    L.append("What is certified:")
+    L += [f"  {s}" for s in d["statement"]]
+    L.append("Corrections to the paper used (* above):")
+    L += [f"  - {c}" for c in d["corrections"]]
+    if d["verdict"] != CERTIFIED:
+        if d["repairs"]:
+            L.append("Repairs (each re-certified with the same sound bounds; apply with --set):")
+            if d["proposition_1"] == "not applicable":
+                L.append(
+                    "  (Proposition 1 stays not applicable: no gain change fixes Assumption 2)"
+                )
+            for r in d["repairs"]:
+                target = "Proposition 1 and (41)" if r["target"] == "overall" else "(41)"
+                L.append(f"  - {r['title']}  -> certifies {target}")
+                L.append("      " + " ".join(f"--set '{o}'" for o in r["overrides"]))
+        else:
+            L.append(
+                "Repairs: none found that certify (gain changes cannot fix "
+                + (
+                    "Assumption 2"
+                    if d["proposition_1"] == "not applicable"
+                    else "the failing conditions"
+                )
+                + ")."
+            )
+    return "\n".join(L)

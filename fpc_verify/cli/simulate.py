@@ -1,0 +1,291 @@
+"""``fpc-verify simulate SCENARIO``: certify first, then simulate the sampled-data closed loop.
+
+Exit status: 0 for a completed run, 1 when the gain set is refused (not certified, no
+``--force``) or the run stopped early (NaN, left the workspace, singularity), 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from fpc_verify.errors import InputError
+from fpc_verify.model.scenario import load_scenario
+from fpc_verify.sim.simulate import (
+    CONTROLLERS,
+    SimOptions,
+    SimulationResult,
+    Trajectory,
+    check_scenario,
+    simulate,
+)
+
+NAME = "simulate"
+HELP = (
+    "simulate the closed loop (1), (2), (7), (9)-(10) of a scenario after certifying its "
+    "gain set (uncertified sets need --force)"
+)
+JSON_KEYS = (
+    "l2_position_error",
+    "l2_force_error",
+    "max_energy",
+    "contact_time",
+    "max_torque_ratio",
+    "saturated",
+    "lyapunov_increase_fraction",
+    "status",
+    "certified",
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file (TOML)")
+    p.add_argument(
+        "--controller",
+        choices=CONTROLLERS,
+        default="estimator",
+        help="velocity from the estimator (9)-(10) (default) or the backward "
+        "difference of section 5",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="simulate even if the gain set is not certified (output marked so)",
+    )
+    p.add_argument(
+        "--no-certify",
+        action="store_true",
+        help="with --force: skip the certification step (marked 'not checked')",
+    )
+    p.add_argument(
+        "--certify-samples",
+        type=int,
+        default=None,
+        metavar="N",
+        help="samples passed to the certification step",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario value, e.g. --set gains.K_P=[10,10]",
+    )
+    p.add_argument(
+        "--eps",
+        type=float,
+        default=SimOptions.eps,
+        help="epsilon of (27) for the Lyapunov monitor (default %(default)g)",
+    )
+    p.add_argument(
+        "--ignore-workspace",
+        action="store_true",
+        help="do not stop when q leaves the scenario's workspace box",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--out", metavar="TRAJ", help="write the sampled trajectory (.npz or .csv)")
+    p.add_argument("--plot", metavar="PNG", help="plot errors, velocities and torques (.png)")
+
+
+def certification(scenario, samples: int | None) -> dict:
+    """Run certify-gains' check; ``verdict`` is the certificate's or 'certification unavailable'."""
+    try:
+        from fpc_verify.certify import certify_scenario
+    except ImportError as exc:  # absent or broken in this build: say so, never guess a verdict
+        return {
+            "verdict": "certification unavailable",
+            "certified": False,
+            "reasons": [f"fpc_verify.certify cannot be imported: {exc}"],
+        }
+    cert = certify_scenario(scenario, samples=samples, progress=False)
+    return {
+        "verdict": cert.verdict,
+        "certified": cert.verdict == "certified",
+        "reasons": list(cert.reasons),
+    }
+
+
+def _check_path(path: str | None, flag: str, suffixes: tuple[str, ...]) -> Path | None:
+    if path is None:
+        return None
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise InputError(
+            "command line", flag, f"expected a {' or '.join(suffixes)} file, got {path!r}"
+        )
+    if not p.parent.is_dir():
+        raise InputError("command line", flag, f"directory {str(p.parent)!r} does not exist")
+    return p
+
+
+def _atomic(path: Path, write) -> None:
+    """Write through a temporary file beside ``path``: no partial file on failure."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def save_trajectory(traj: Trajectory, path: Path) -> None:
+    cols = traj.columns()
+    if path.suffix.lower() == ".npz":
+
+        def write(tmp):
+            with open(tmp, "wb") as fh:
+                np.savez(fh, **cols)
+    else:
+
+        def write(tmp):
+            np.savetxt(
+                tmp,
+                np.column_stack(list(cols.values())),
+                delimiter=",",
+                header=",".join(cols),
+                comments="",
+                fmt="%.10g",
+            )
+
+    _atomic(path, write)
+
+
+def plot_trajectory(res: SimulationResult, sc, path: Path, certified_label: str) -> None:
+    """Position error, force error, velocities (estimate vs backward difference) and torques
+    with their limits, like the paper's figures 3-6 and 9-12."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tr = res.trajectory
+    x_d, f_d = np.asarray(sc.targets.x_d), np.asarray(sc.targets.f_d_eq1)
+    fig, ax = plt.subplots(4, 1, figsize=(8, 11), sharex=True)
+    ax[0].plot(tr.t, tr.x - x_d)
+    ax[0].set_ylabel("x - x_d [m]")
+    ax[1].plot(tr.t, tr.f_e - f_d)
+    ax[1].set_ylabel("f_e - f_d [N] (eq. 1)")
+    for j in range(tr.velocity.shape[1]):
+        ax[2].plot(tr.t, tr.v_bd[:, j], lw=0.6, alpha=0.6, label=f"backward difference {j + 1}")
+        lab = "theta (9)-(10)" if res.controller == "estimator" else "backward diff. (used)"
+        ax[2].plot(tr.t, tr.velocity[:, j], lw=1.2, label=f"{lab} {j + 1}")
+    ax[2].set_ylabel("velocity [m/s]")
+    ax[2].legend(fontsize=7, ncol=2)
+    T = [float(t) for t in sc.robot.T]
+    for i in range(tr.tau.shape[1]):
+        line = ax[3].plot(tr.t, tr.tau[:, i], label=f"tau{i + 1}")[0]
+        for s in (1, -1):
+            ax[3].axhline(s * T[i], color=line.get_color(), ls="--", lw=0.8)
+    ax[3].set_ylabel("torque [N m]")
+    ax[3].set_xlabel("t [s]")
+    ax[3].legend(fontsize=7)
+    if res.contact_time is not None:
+        for a in ax:
+            a.axvline(res.contact_time, color="gray", ls=":", lw=0.8)
+    fig.suptitle(
+        f"{sc.name}\n{res.controller}; {certified_label}; status: {res.status}", fontsize=9
+    )
+    fig.tight_layout()
+    _atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    plt.close(fig)
+
+
+def _fmt(v, unit=""):
+    if v is None:
+        return "n/a"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    return f"{v:.6g}{unit}" if isinstance(v, float) and math.isfinite(v) else str(v)
+
+
+def run(args: argparse.Namespace) -> int:
+    sc = load_scenario(args.scenario, args.set)
+    out_path = _check_path(args.out, "--out", (".npz", ".csv"))
+    plot_path = _check_path(args.plot, "--plot", (".png",))
+    if args.no_certify and not args.force:
+        raise InputError("command line", "--no-certify", "needs --force")
+    if not args.eps > 0:
+        raise InputError("command line", "--eps", "must be positive")
+    check_scenario(sc, args.controller)
+    if args.no_certify:
+        cert = {"verdict": "not checked", "certified": False, "reasons": ["--no-certify"]}
+    else:
+        cert = certification(sc, args.certify_samples)
+    if not args.json:
+        print(f"certification: {cert['verdict']}")
+        for r in cert["reasons"]:
+            print(f"  - {r}")
+    if not cert["certified"] and not args.force:
+        import sys
+
+        sys.stderr.write(
+            f"refused: gain set {cert['verdict']}; certify it first, or pass "
+            "--force to simulate it anyway (the output is then marked "
+            "uncertified)\n"
+        )
+        return 1
+    opts = SimOptions(eps=args.eps, stop_outside_workspace=not args.ignore_workspace)
+    res = simulate(sc, args.controller, record=bool(out_path or plot_path), options=opts)
+    label = "certified" if cert["certified"] else f"UNCERTIFIED ({cert['verdict']})"
+    if out_path:
+        save_trajectory(res.trajectory, out_path)
+    if plot_path:
+        plot_trajectory(res, sc, plot_path, label)
+    d = res.to_dict()
+    if args.json:
+        obj = {k: d[k] for k in JSON_KEYS if k in d}
+        obj["certified"] = cert["certified"]
+        obj["certification"] = cert
+        obj |= {k: v for k, v in d.items() if k not in obj}
+        print(json.dumps(_finite(obj), allow_nan=False))
+    else:
+        print(f"scenario: {sc.name} ({sc.source})")
+        print(f"controller: {res.controller}; gain set: {label}")
+        for note in res.notes:
+            print(f"note: {note}")
+        print(f"status: {res.status} ({res.status_detail}) at t = {res.t_end:g} s")
+        rows = [
+            ("L2 norm of position error (whole run)", _fmt(res.l2_position_error, " m")),
+            ("L2 norm of force error (from contact onset)", _fmt(res.l2_force_error, " N")),
+            ("L-inf norm of supplied energy E(t)", _fmt(res.max_energy, " J")),
+            ("contact onset", _fmt(res.contact_time, " s")),
+            ("max |tau_i| / T_i", _fmt(res.max_torque_ratio)),
+            ("max |u_i| / T_i (demand before (2))", _fmt(res.max_demand_ratio)),
+            ("actuator saturated", _fmt(res.saturated)),
+            (
+                "V (27) increased, fraction of in-contact steps",
+                _fmt(res.lyapunov_increase_fraction),
+            ),
+            ("final position error vs equilibrium (17)", _fmt(res.final_position_error, " m")),
+            ("final force error vs equilibrium (17)", _fmt(res.final_force_error, " N")),
+        ]
+        for k, v in rows:
+            print(f"  {k:<50} {v}")
+        if res.equilibrium is not None:
+            print(f"  equilibrium (17): {res.equilibrium.note}")
+        if out_path:
+            print(f"trajectory written to {out_path}")
+        if plot_path:
+            print(f"plot written to {plot_path}")
+    return 0 if res.status == "ok" else 1
+
+
+def _finite(o):
+    """JSON view: non-finite floats (a run that blew up) become null."""
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    if isinstance(o, list | tuple):
+        return [_finite(v) for v in o]
+    if isinstance(o, np.generic):
+        o = o.item()
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    return o

@@ -1,1 +1,0 @@
-"""One module per sub-command; see :mod:`fpc_verify.cli` for the contract."""

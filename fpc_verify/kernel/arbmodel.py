@@ -1,0 +1,128 @@
+"""The robot's model in ball arithmetic: J, dJ/dq, H, dH/dq, g, F and the task-space C_x.
+
+Only the small joint-space pieces are compiled from sympy (:func:`~.balls.arb_lambdify`, once
+per robot); the task-space C_x of (3) is assembled numerically from them, so it inherits the
+enclosure property and never needs the large symbolic C_x:
+
+    qdot = J^-1 xdot,   C(q, qdot) from the Christoffel symbols of H,   Jdot = sum_k dJ/dq_k qdot_k,
+    C_x(q, xdot) = J^-T [C(q, qdot) - H J^-1 Jdot(q, qdot)] J^-1          (section 2, after (3))
+
+with J^-1 = adj J / det J. Every function takes a list of per-joint values (arb balls or Taylor
+models) and returns lists: enclosures of the exact functions.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import sympy as sp
+
+from fpc_verify.kernel import linalg as la
+from fpc_verify.kernel.balls import arb_lambdify
+from fpc_verify.model.robot import Robot
+from fpc_verify.model.symbolic import JointModel
+
+
+class ArbModel:
+    """Compiled arb/jet evaluators of one robot (parameters substituted exactly)."""
+
+    def __init__(self, robot: Robot):
+        self.robot = robot
+        self.n = robot.n
+        self.joint = JointModel(robot.substituted())
+        self.q = list(robot.q)
+
+    def _compile(self, exprs):
+        return arb_lambdify(self.q, [sp.sympify(e) for e in exprs])
+
+    @cached_property
+    def _J(self):
+        return self._compile(list(self.joint.J))
+
+    @cached_property
+    def _dJ(self):
+        J = self.joint.J
+        return self._compile(
+            [J[i, j].diff(qk) for qk in self.q for i in range(self.n) for j in range(self.n)]
+        )
+
+    @cached_property
+    def _H(self):
+        return self._compile(list(self.joint.H))
+
+    @cached_property
+    def _dH(self):
+        H = self.joint.H
+        return self._compile(
+            [H[i, j].diff(qk) for qk in self.q for i in range(self.n) for j in range(self.n)]
+        )
+
+    @cached_property
+    def _g(self):
+        return self._compile(list(self.joint.g))
+
+    @cached_property
+    def _F(self):
+        return self._compile(list(self.joint.F))
+
+    def _square(self, flat):
+        n = self.n
+        return [flat[i * n : (i + 1) * n] for i in range(n)]
+
+    def _stack(self, flat):
+        n = self.n
+        return [self._square(flat[k * n * n : (k + 1) * n * n]) for k in range(n)]
+
+    def J(self, q):
+        """Analytical Jacobian J(q) = dx/dq (square, m = n)."""
+        return self._square(self._J(*q))
+
+    def dJ(self, q):
+        """[dJ/dq_k for k = 1..n]."""
+        return self._stack(self._dJ(*q))
+
+    def H(self, q):
+        return self._square(self._H(*q))
+
+    def dH(self, q):
+        """[dH/dq_k for k = 1..n]."""
+        return self._stack(self._dH(*q))
+
+    def g(self, q):
+        return self._g(*q)
+
+    def F(self, q):
+        return self._square(self._F(*q))
+
+    def detJ(self, q):
+        return la.det(self.J(q))
+
+    def C_x_tensor(self, q):
+        """[T_k = C_x(q, e_k)], so that C_x(q, v) = sum_k v_k T_k (C_x is linear in v).
+
+        With Gamma_l the Christoffel matrices (C(q, qd) = sum_l Gamma_l qd_l) and qd = J^-1 v:
+        T_k = sum_l N_l (J^-1)_lk,  N_l = J^-T (Gamma_l - H J^-1 dJ/dq_l) J^-1.
+        """
+        n = self.n
+        J = self.J(q)
+        Jinv = la.scale(la.adjugate(J), 1 / la.det(J))
+        JinvT = la.transpose(Jinv)
+        dH = self.dH(q)
+        H = self.H(q)
+        dJ = self.dJ(q)
+        HJinv = la.matmul(H, Jinv)
+        N = []
+        for l in range(n):
+            G = [
+                [(dH[l][i][j] + dH[j][i][l] - dH[i][j][l]) * 0.5 for j in range(n)]
+                for i in range(n)
+            ]
+            M = la.sub(G, la.matmul(HJinv, dJ[l]))
+            N.append(la.matmul(JinvT, la.matmul(M, Jinv)))
+        T = []
+        for k in range(n):
+            Tk = la.scale(N[0], Jinv[0][k])
+            for l in range(1, n):
+                Tk = la.add(Tk, la.scale(N[l], Jinv[l][k]))
+            T.append(Tk)
+        return T

@@ -1,0 +1,197 @@
+"""Exact trigonometric polynomials: the algebra behind the SOS certificates of :mod:`.sdp`.
+
+A polynomial in s_i = sin q_i, c_i = cos q_i with rational (python-flint ``fmpq``) coefficients is
+a dict {exponents (s1, c1, s2, c2, ...): coefficient}. Normal forms modulo the circle ideal
+(c_i^2 -> 1 - s_i^2; the generators s_i^2 + c_i^2 - 1 have coprime leading terms c_i^2, so they
+are a Groebner basis and the normal form is unique) make "identity on the torus" an exact
+comparison of dicts. Joint ranges become rational half-planes checked in arb, and positive
+semidefiniteness of rational matrices is decided by an exact LDL^T.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from fractions import Fraction
+
+import sympy as sp
+from flint import arb, fmpq
+
+from fpc_verify.kernel.balls import exact_arb
+
+Poly = dict  # exponent tuple (s1, c1, s2, c2, ...) -> fmpq
+
+
+def _q(x) -> fmpq:
+    f = Fraction(x)
+    return fmpq(f.numerator, f.denominator)
+
+
+def _qs(x: fmpq) -> str:
+    return str(x)
+
+
+def _parse_q(s: str) -> fmpq:
+    f = Fraction(s)
+    return fmpq(f.numerator, f.denominator)
+
+
+def trig_poly(expr: sp.Expr, q, n: int) -> Poly | None:
+    """``expr`` as an exact polynomial in (s_i, c_i), or None if it is not one."""
+    s = sp.symbols(f"s1:{n + 1}")
+    c = sp.symbols(f"c1:{n + 1}")
+    e = sp.expand(sp.expand_trig(sp.sympify(expr)))
+    e = e.subs({sp.sin(qi): si for qi, si in zip(q, s, strict=True)})
+    e = e.subs({sp.cos(qi): ci for qi, ci in zip(q, c, strict=True)})
+    gens = [v for pair in zip(s, c, strict=True) for v in pair]
+    try:
+        P = sp.Poly(sp.expand(e), *gens, domain="QQ")
+    except (sp.PolynomialError, sp.CoercionFailed, sp.GeneratorsNeeded):
+        return None
+    if P.free_symbols - set(gens):
+        return None
+    out: Poly = {}
+    for mon, co in P.terms():
+        co = sp.Rational(co)
+        out[tuple(mon)] = fmpq(int(co.p), int(co.q))
+    return out
+
+
+def nf(p: Poly, n: int) -> Poly:
+    """Normal form modulo c_i^2 = 1 - s_i^2 (every c_i to power <= 1)."""
+    out: Poly = {}
+    for mon, co in p.items():
+        terms = [(list(mon), co)]
+        for i in range(n):
+            new = []
+            for m, cf in terms:
+                e = m[2 * i + 1]
+                if e < 2:
+                    new.append((m, cf))
+                    continue
+                k = e // 2
+                m0 = list(m)
+                m0[2 * i + 1] = e % 2
+                # (1 - s^2)^k
+                for j in range(k + 1):
+                    mj = list(m0)
+                    mj[2 * i] += 2 * j
+                    new.append((mj, cf * math.comb(k, j) * (-1) ** j))
+            terms = new
+        for m, cf in terms:
+            t = tuple(m)
+            out[t] = out.get(t, fmpq(0)) + cf
+    return {m: c for m, c in out.items() if c != 0}
+
+
+def _mul(a: Poly, b: Poly) -> Poly:
+    out: Poly = {}
+    for ma, ca in a.items():
+        for mb, cb in b.items():
+            m = tuple(x + y for x, y in zip(ma, mb, strict=True))
+            out[m] = out.get(m, fmpq(0)) + ca * cb
+    return out
+
+
+def _add(a: Poly, b: Poly, s=1) -> Poly:
+    out = dict(a)
+    for m, c in b.items():
+        out[m] = out.get(m, fmpq(0)) + c * s
+    return {m: c for m, c in out.items() if c != 0}
+
+
+def monomials(n: int, degree: int) -> list[tuple[int, ...]]:
+    """Reduced monomials (c_i power <= 1) in (s_i, c_i) of total degree <= ``degree``."""
+    out = []
+    for e in itertools.product(*[range(degree + 1), range(2)] * n):
+        if sum(e) <= degree:
+            out.append(tuple(e))
+    return sorted(out, key=lambda m: (sum(m), m))
+
+
+def arcs(box) -> list[dict | None]:
+    """Per joint, a rational half-plane a c + b s >= gamma containing the arc [lo, hi]."""
+    out = []
+    for lo, hi in box:
+        if hi - lo >= 2 * math.pi:
+            out.append(None)
+            continue
+        m = (lo + hi) / 2
+        a, b = _q(round(math.cos(m) * 2**20) / 2**20), _q(round(math.sin(m) * 2**20) / 2**20)
+        A, Bb = exact_arb(Fraction(str(a))), exact_arb(Fraction(str(b)))
+        v = [A * arb(x).cos() + Bb * arb(x).sin() for x in (lo, hi)]
+        g = min(float(v[0].lower()), float(v[1].lower()))
+        gamma = _q(math.floor(g * 2**30) / 2**30)
+        out.append({"a": _qs(a), "b": _qs(b), "gamma": _qs(gamma)})
+    return out
+
+
+def arc_ok(arc: dict, lo: float, hi: float) -> bool:
+    """In arb: the arc [lo, hi] lies in {a cos + b sin >= gamma} (see module docstring)."""
+    a, b, g = (exact_arb(Fraction(arc[k])) for k in ("a", "b", "gamma"))
+    if not (a * a + b * b > 0):
+        return False
+    m = arb.atan2(b, a)
+    two_pi = 2 * arb.pi()
+    mid = arb((lo + hi) / 2)
+    k = round(float(((mid - m) / two_pi).mid()))
+    m = m + k * two_pi
+    L, H = arb(lo), arb(hi)
+    inside = bool(m > L) and bool(m < H) and bool(H - m < arb.pi()) and bool(m - L < arb.pi())
+    ends = all(bool(a * x.cos() + b * x.sin() >= g) for x in (L, H))
+    return inside and ends
+
+
+def _gram_poly(G: list[list[fmpq]], basis, n: int) -> list[list[Poly]]:
+    """(I_n (x) z)^T G (I_n (x) z), entry (a, b) = sum_kl G[aN + k][bN + l] z_k z_l."""
+    N = len(basis)
+    out = [[{} for _ in range(n)] for _ in range(n)]
+    for a in range(n):
+        for b in range(n):
+            p: Poly = {}
+            for k in range(N):
+                for l in range(N):
+                    c = G[a * N + k][b * N + l]
+                    if c == 0:
+                        continue
+                    m = tuple(x + y for x, y in zip(basis[k], basis[l], strict=True))
+                    p[m] = p.get(m, fmpq(0)) + c
+            out[a][b] = nf(p, n)
+    return out
+
+
+def _arc_poly(arc: dict, i: int, n: int) -> Poly:
+    e = [0] * (2 * n)
+    es, ec = list(e), list(e)
+    es[2 * i] = 1
+    ec[2 * i + 1] = 1
+    return {
+        tuple(ec): _parse_q(arc["a"]),
+        tuple(es): _parse_q(arc["b"]),
+        tuple(e): -_parse_q(arc["gamma"]),
+    }
+
+
+def ldl_psd(G: list[list[fmpq]]) -> bool:
+    """Exact test that the symmetric rational matrix G is positive semidefinite (LDL^T)."""
+    n = len(G)
+    M = [list(r) for r in G]
+    for i in range(n):
+        for j in range(n):
+            if M[i][j] != M[j][i]:
+                return False
+    for k in range(n):
+        p = M[k][k]
+        if p < 0:
+            return False
+        if p == 0:
+            if any(M[k][j] != 0 for j in range(k, n)):
+                return False
+            continue
+        for i in range(k + 1, n):
+            f = M[i][k] / p
+            if f == 0:
+                continue
+            for j in range(k + 1, n):
+                M[i][j] -= f * M[k][j]
+    return True

@@ -1,0 +1,301 @@
+"""Robot files (TOML) -> a validated :class:`Robot` spec.
+
+Two forms give the same internal model (see ``docs/file-format.md``):
+
+* ``form = "explicit"``: x(q), the upper triangle of H(q), g(q) or a potential U(q), diagonal
+  viscous friction F and torque limits T, written as expressions;
+* ``form = "dh"``: a standard Denavit-Hartenberg table with each link's mass, centre of mass and
+  inertia tensor; H and g are derived here (:mod:`fpc_verify.model.dh`).
+
+Every expression goes through the whitelist parser :func:`fpc_verify.model.expr.parse_expr`.
+Parameters
+keep their symbols in H, x, g, ...; their exact SI values travel alongside in ``Robot.values``,
+so identities can be checked for all parameter values or for the file's values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import sympy as sp
+
+from fpc_verify.errors import InputError
+from fpc_verify.model.expr import parse_expr
+from fpc_verify.model.tomlio import Table, read_toml
+from fpc_verify.model.units import unit_factor
+
+RESERVED = {"pi", "t"}
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A named robot constant: its symbol, exact SI value, the unit it was written in, a note."""
+
+    symbol: sp.Symbol
+    value: sp.Expr
+    unit: str
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A validated robot: symbolic kinematics and dynamics in joint space, eq. (1).
+
+    Attributes
+    ----------
+    q, qd
+        Joint position and velocity symbols (velocity of ``q1`` is ``q1_dot``).
+    x
+        Task coordinates x(q) (m x 1), the direct kinematics K(q) of section 2.
+    H, g, F
+        Inertia matrix (n x n, symmetric), gravity vector (n x 1), diagonal viscous friction.
+    T
+        Torque limits T_i of Assumption 1, in N m (exact rationals).
+    C_given
+        A Coriolis matrix copied from a source, if the file has one: compared, never used.
+    """
+
+    name: str
+    source: str
+    form: str
+    q: tuple[sp.Symbol, ...]
+    qd: tuple[sp.Symbol, ...]
+    parameters: tuple[Parameter, ...]
+    x: sp.Matrix
+    H: sp.Matrix
+    g: sp.Matrix
+    F: sp.Matrix
+    T: tuple[sp.Expr, ...]
+    C_given: sp.Matrix | None = None
+    task_names: tuple[str, ...] = ()
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def n(self) -> int:
+        return len(self.q)
+
+    @property
+    def m(self) -> int:
+        return self.x.shape[0]
+
+    @property
+    def values(self) -> dict[sp.Symbol, sp.Expr]:
+        """Exact SI values of the parameters, for ``subs``."""
+        return {p.symbol: p.value for p in self.parameters}
+
+    def substituted(self) -> Robot:
+        """The same robot with every parameter replaced by its exact value (no free parameters)."""
+        vals = self.values
+        sub = lambda M: None if M is None else M.xreplace(vals)  # noqa: E731
+        return replace(
+            self,
+            parameters=(),
+            x=sub(self.x),
+            H=sub(self.H),
+            g=sub(self.g),
+            F=sub(self.F),
+            C_given=sub(self.C_given),
+            T=tuple(sp.sympify(t).xreplace(vals) for t in self.T),
+        )
+
+
+def velocity_name(joint: str) -> str:
+    return f"{joint}_dot"
+
+
+def _name_list(tab: Table, key: str) -> list[str]:
+    names = tab.list(key)
+    if not names:
+        raise tab.error(key, "must not be empty")
+    for i, nm in enumerate(names):
+        if not isinstance(nm, str) or not nm.isidentifier() or nm in RESERVED:
+            raise InputError(tab.source, f"{tab.key(key)}[{i}]", f"not a valid name: {nm!r}")
+    if len(set(names)) != len(names):
+        raise tab.error(key, "names repeat")
+    return names
+
+
+def _parameters(top: Table, taken: set[str]) -> list[Parameter]:
+    tab = top.table("parameters", default={})
+    params = []
+    for name, spec in tab.data.items():
+        key = tab.key(name)
+        if not name.isidentifier() or name in RESERVED or name in taken:
+            raise InputError(tab.source, key, "name is reserved or clashes with a joint name")
+        if not isinstance(spec, dict):
+            raise InputError(tab.source, key, 'expected a table like {value = 0.35, unit = "m"}')
+        ptab = Table(spec, tab.source, key)
+        ptab.unknown_keys({"value", "unit", "note"})
+        value = parse_expr(ptab.number("value"), {}, tab.source, ptab.key("value"))
+        factor = unit_factor(ptab.get("unit", None), tab.source, ptab.key("unit"))
+        params.append(
+            Parameter(
+                sp.Symbol(name, real=True),
+                value * factor,
+                ptab.get("unit"),
+                str(ptab.get("note", "")),
+            )
+        )
+    return params
+
+
+def _vector(tab: Table, key: str, length: int | None, symbols) -> sp.Matrix:
+    items = tab.list(key, length)
+    if not items:
+        raise tab.error(key, "must not be empty")
+    return sp.Matrix(
+        [parse_expr(v, symbols, tab.source, f"{tab.key(key)}[{i}]") for i, v in enumerate(items)]
+    )
+
+
+def _square(tab: Table, key: str, n: int, symbols, symmetric: bool) -> sp.Matrix:
+    """An n x n matrix given in full, or (when ``symmetric``) as its upper triangle rows."""
+    rows = tab.list(key, n)
+    M = sp.zeros(n, n)
+    full = all(isinstance(r, list) and len(r) == n for r in rows)
+    for i, row in enumerate(rows):
+        want = n if (full or not symmetric) else n - i
+        if not isinstance(row, list) or len(row) != want:
+            shape = "n entries" if not symmetric else f"{n - i} (upper triangle) or {n} entries"
+            raise InputError(tab.source, f"{tab.key(key)}[{i}]", f"wrong shape: row needs {shape}")
+        for k, v in enumerate(row):
+            j = k if (full or not symmetric) else i + k
+            M[i, j] = parse_expr(v, symbols, tab.source, f"{tab.key(key)}[{i}][{k}]")
+            if symmetric and not full:
+                M[j, i] = M[i, j]
+    if symmetric and full:
+        for i in range(n):
+            for j in range(i + 1, n):
+                if sp.expand(M[i, j] - M[j, i]) != 0:
+                    raise InputError(
+                        tab.source,
+                        f"{tab.key(key)}[{i}][{j}]",
+                        f"H not symmetric: H[{i}][{j}] != H[{j}][{i}]",
+                    )
+    return M
+
+
+def _limits(tab: Table, n: int) -> tuple[sp.Expr, ...]:
+    lim = tab.table("torque_limits")
+    lim.unknown_keys({"values", "unit"})
+    factor = unit_factor(lim.get("unit", None), tab.source, lim.key("unit"))
+    vals = lim.numbers("values", n, positive=True)
+    return tuple(sp.Rational(repr(v)) * factor for v in vals)
+
+
+def _friction(tab: Table, n: int, symbols) -> sp.Matrix:
+    if not tab.has("friction"):
+        raise tab.error("friction", "missing field (diagonal viscous friction; use 0 for none)")
+    F = sp.diag(*_vector(tab, "friction", n, symbols))
+    return F
+
+
+def load_robot(path: str | Path) -> Robot:
+    """Read and validate a robot file.
+
+    Parameters
+    ----------
+    path
+        A ``.toml`` robot file in the explicit or DH form.
+
+    Returns
+    -------
+    Robot
+
+    Raises
+    ------
+    InputError
+        On any malformed, unknown or inconsistent field, naming file and key.
+    """
+    source = str(path)
+    top = Table(read_toml(path), source)
+    top.unknown_keys({"robot", "joints", "parameters", "kinematics", "dynamics", "dh", "notes"})
+    meta = top.table("robot")
+    meta.unknown_keys({"name", "form", "description"})
+    form = meta.string("form", choices=("explicit", "dh"))
+    joints = top.table("joints")
+    joints.unknown_keys({"names", "types"})
+    names = _name_list(joints, "names")
+    types = joints.list("types", len(names), default=["revolute"] * len(names))
+    for i, t in enumerate(types):
+        if t not in ("revolute", "prismatic"):
+            raise InputError(source, f"joints.types[{i}]", f"unknown joint type {t!r}")
+    q = tuple(sp.Symbol(nm, real=True) for nm in names)
+    qd = tuple(sp.Symbol(velocity_name(nm), real=True) for nm in names)
+    params = _parameters(top, set(names) | {velocity_name(nm) for nm in names})
+    symbols = {p.symbol.name: p.symbol for p in params} | {s.name: s for s in q}
+    notes = top.get("notes", [])
+    if not isinstance(notes, list) or not all(isinstance(s, str) for s in notes):
+        raise top.error("notes", "expected a list of strings")
+    n = len(q)
+
+    if form == "explicit":
+        kin = top.table("kinematics")
+        kin.unknown_keys({"x", "names"})
+        x = _vector(kin, "x", None, symbols)
+        task_names = tuple(
+            kin.list("names", x.shape[0], default=[f"x{i + 1}" for i in range(len(x))])
+        )
+        dyn = top.table("dynamics")
+        dyn.unknown_keys({"H", "g", "U", "friction", "torque_limits", "C"})
+        H = _square(dyn, "H", n, symbols, symmetric=True)
+        if dyn.has("g") == dyn.has("U"):
+            raise dyn.error("g", "give exactly one of g (vector) or U (potential energy)")
+        if dyn.has("g"):
+            g = _vector(dyn, "g", n, symbols)
+        else:
+            U = parse_expr(dyn.get("U"), symbols, source, dyn.key("U"))
+            g = sp.Matrix([sp.diff(U, qi) for qi in q])
+        F = _friction(dyn, n, symbols)
+        T = _limits(dyn, n)
+        C_given = None
+        if dyn.has("C"):
+            C_given = _square(dyn, "C", n, symbols | {s.name: s for s in qd}, symmetric=False)
+    else:
+        from fpc_verify.model.dh import (
+            dh_model,  # a separate module: it does the kinematics and Lagrange sums
+        )
+
+        dyn_tab = top.table("dh")
+        x, H, g, F, T, task_names = dh_model(
+            dyn_tab, q, types, symbols, {p.symbol: p.value for p in params}
+        )
+        C_given = None
+
+    robot = Robot(
+        name=meta.string("name"),
+        source=source,
+        form=form,
+        q=q,
+        qd=qd,
+        parameters=tuple(params),
+        x=x,
+        H=H,
+        g=g,
+        F=F,
+        T=T,
+        C_given=C_given,
+        task_names=tuple(task_names),
+        notes=tuple(notes),
+    )
+    _validate_numbers(robot)
+    return robot
+
+
+def _validate_numbers(robot: Robot) -> None:
+    """Checks that need the parameter values: constant friction must not be negative."""
+    vals = robot.values
+    for i in range(robot.n):
+        f = robot.F[i, i].subs(vals)
+        if f.is_number and f < 0:
+            key = "dynamics.friction" if robot.form == "explicit" else "dh.friction"
+            raise InputError(
+                robot.source, f"{key}[{i}]", f"friction must not be negative, got {float(f):g}"
+            )
+    free = set().union(*(e.free_symbols for e in (robot.H, robot.x, robot.g, robot.F)))
+    unknown = free - set(vals) - set(robot.q)
+    if unknown:
+        raise InputError(
+            robot.source, "parameters", f"symbol without value: {sorted(map(str, unknown))}"
+        )

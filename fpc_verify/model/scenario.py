@@ -1,0 +1,361 @@
+"""Scenario files (TOML): a robot, a gain set, an environment, targets, a workspace, sampling.
+
+See ``docs/file-format.md`` for every field, its meaning and unit. :func:`load_scenario` applies
+``--set section.key=value`` overrides and a ``--workspace`` string before validating, so an
+override is checked exactly like a value in the file.
+
+Force convention. Eq. (1) has ``tau - J^T f_e``: f_e is the force the robot exerts on the
+environment. A force sensor at the wrist reads the force the environment exerts on the robot,
+which is -f_e. The file states which one f_d is (``targets.force_convention``); the spec keeps
+both, and :attr:`Targets.f_d_eq1` is the one the controller (7) and the analysis use.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from fpc_verify.errors import InputError
+from fpc_verify.model.robot import Robot, load_robot
+from fpc_verify.model.tomlio import Table, parse_value, read_toml
+from fpc_verify.model.units import angle_factor, unit_factor
+
+SATURATIONS = ("sigma_h", "sigma_s")
+FORCE_CONVENTIONS = ("sensor", "eq1")
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Controller (7), (9)-(10) gains: diagonal entries, one per task coordinate.
+
+    ``saturation`` maps each term (``"P"``, ``"F"``, ``"D"``, ``"E"``) to the generalized
+    saturation it uses, (44)-(49); ``L`` is the linear range of a ``sigma_s`` term (``None`` for
+    ``sigma_h``, whose linear range is M).
+    """
+
+    K_P: tuple[float, ...]
+    K_F: tuple[float, ...]
+    K_D: tuple[float, ...]
+    A: tuple[float, ...]
+    B: tuple[float, ...]
+    M_P: tuple[float, ...]
+    M_F: tuple[float, ...]
+    M_D: tuple[float, ...]
+    M_E: tuple[float, ...]
+    L_P: tuple[float, ...] | None
+    L_F: tuple[float, ...] | None
+    L_D: tuple[float, ...] | None
+    L_E: tuple[float, ...] | None
+    saturation: dict[str, str]
+
+
+@dataclass(frozen=True)
+class Environment:
+    """Either a unilateral plane contact or the spring (4).
+
+    Plane: contact when ``n . (x - point) < 0`` with ``n`` the outward unit normal (pointing to
+    free space); the environment pushes back with ``stiffness * depth`` (+ damping) along n.
+    Spring (4): f_e = K_e (x - x_e) with diagonal K_e, acting everywhere.
+    ``force_bound`` is M_e of (5), the bound of the environment's force, if any.
+    """
+
+    kind: str
+    point: tuple[float, ...] | None = None
+    normal: tuple[float, ...] | None = None
+    stiffness: float | None = None
+    damping: float = 0.0
+    K_e: tuple[float, ...] | None = None
+    x_e: tuple[float, ...] | None = None
+    force_bound: tuple[float, ...] | None = None
+    #: a diagonal K_e as a source printed it (plane only): compared with the plane's, never used
+    printed_K_e: tuple[float, ...] | None = None
+
+    def stiffness_matrix(self) -> list[list[float]]:
+        """K_e in (4): diag(K_e) for a spring, stiffness * n n^T for a plane (rank one)."""
+        if self.kind == "spring":
+            return [
+                [k if i == j else 0.0 for j, _ in enumerate(self.K_e)]
+                for i, k in enumerate(self.K_e)
+            ]
+        n, k = self.normal, self.stiffness
+        return [[k * a * b for b in n] for a in n]
+
+
+@dataclass(frozen=True)
+class Targets:
+    x_d: tuple[float, ...]
+    f_d: tuple[float, ...]
+    force_convention: str
+
+    @property
+    def f_d_eq1(self) -> tuple[float, ...]:
+        """f_d as the force the robot exerts on the environment, the f_e of (1), (4), (7)."""
+        return self.f_d if self.force_convention == "eq1" else tuple(-f for f in self.f_d)
+
+
+@dataclass(frozen=True)
+class Sensors:
+    encoder_counts: float | None  # counts per revolution; None: no quantisation
+    position_noise: float  # rad, standard deviation
+    force_noise: float  # N, standard deviation
+    seed: int
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario. Angles in radians, everything in SI."""
+
+    name: str
+    source: str
+    robot: Robot
+    gains: Gains
+    environment: Environment
+    targets: Targets
+    q0: tuple[float, ...]
+    workspace: tuple[tuple[float, float], ...]
+    sample_time: float
+    duration: float
+    substeps: int
+    sensors: Sensors
+    raw: dict[str, Any]
+
+    @property
+    def m(self) -> int:
+        return self.robot.m
+
+
+def _set_override(data: dict, assignment: str) -> None:
+    key, sep, text = assignment.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise InputError("command line", "--set", f"expected section.key=value, got {assignment!r}")
+    parts = key.split(".")
+    node = data
+    for p in parts[:-1]:
+        node = node.setdefault(p, {})
+        if not isinstance(node, dict):
+            raise InputError("command line", f"--set {key}", f"{p!r} is not a table")
+    node[parts[-1]] = parse_value(text.strip(), "command line", f"--set {key}")
+
+
+_WS = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\s*$")
+
+
+def parse_workspace(text: str, joints: list[str]) -> dict[str, Any]:
+    """``"q1=20:70,q2=-80:-30"`` (degrees) -> a ``[workspace]`` table."""
+    box = {}
+    for item in text.split(","):
+        m = _WS.match(item)
+        if not m:
+            raise InputError(
+                "command line", "--workspace", f"expected name=lo:hi, got {item.strip()!r}"
+            )
+        name, lo, hi = m.group(1), float(m.group(2)), float(m.group(3))
+        if name not in joints:
+            raise InputError("command line", "--workspace", f"unknown joint {name!r}")
+        box[name] = [lo, hi]
+    missing = [j for j in joints if j not in box]
+    if missing:
+        raise InputError(
+            "command line", "--workspace", f"no range for joint(s) {', '.join(missing)}"
+        )
+    return {"unit": "deg", **box}
+
+
+def _diag(tab: Table, name: str, m: int, positive=True, default=None):
+    if default is not None and not tab.has(name):
+        return default
+    return tuple(tab.numbers(name, m, positive=positive, nonneg=not positive))
+
+
+def _gains(tab: Table, m: int) -> Gains:
+    allowed = {
+        "K_P",
+        "K_F",
+        "K_D",
+        "A",
+        "B",
+        "M_P",
+        "M_F",
+        "M_D",
+        "M_E",
+        "L_P",
+        "L_F",
+        "L_D",
+        "L_E",
+        "saturation",
+    }
+    tab.unknown_keys(allowed)
+    sat = tab.table("saturation", default={})
+    sat.unknown_keys({"P", "F", "D", "E"})
+    kinds = {
+        t: sat.string(t, default=d, choices=SATURATIONS)
+        for t, d in (("P", "sigma_s"), ("F", "sigma_s"), ("D", "sigma_h"), ("E", "sigma_s"))
+    }
+    vals = {
+        k: _diag(tab, k, m) for k in ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E")
+    }
+    lin = {}
+    for t in "PFDE":
+        key = f"L_{t}"
+        if kinds[t] == "sigma_s":
+            L = _diag(tab, key, m)
+            for j, (lj, Mj) in enumerate(zip(L, vals[f"M_{t}"], strict=True)):
+                if not lj < Mj:
+                    raise InputError(
+                        tab.source,
+                        f"{tab.key(key)}[{j}]",
+                        f"sigma_s (45)-(46) needs 0 < L < M, got L = {lj:g}, M = {Mj:g}",
+                    )
+            lin[key] = L
+        else:
+            if tab.has(key):
+                raise tab.error(
+                    key, f"given, but term {t} uses sigma_h (44), whose linear range is M"
+                )
+            lin[key] = None
+    return Gains(**vals, **lin, saturation=kinds)
+
+
+def _environment(tab: Table, m: int) -> Environment:
+    kind = tab.string("type", choices=("plane", "spring"))
+    if kind == "plane":
+        tab.unknown_keys(
+            {"type", "point", "normal", "stiffness", "damping", "force_bound", "printed_K_e"}
+        )
+        point = tuple(tab.numbers("point", m))
+        normal = tab.numbers("normal", m)
+        norm = math.sqrt(sum(v * v for v in normal))
+        if norm == 0:
+            raise tab.error("normal", "zero vector")
+        env = Environment(
+            "plane",
+            point=point,
+            normal=tuple(v / norm for v in normal),
+            stiffness=tab.number("stiffness", positive=True),
+            damping=tab.number("damping", 0.0, nonneg=True),
+            force_bound=_diag(tab, "force_bound", m, default=()) or None,
+            printed_K_e=_diag(tab, "printed_K_e", m, positive=False, default=()) or None,
+        )
+    else:
+        tab.unknown_keys({"type", "K_e", "x_e", "force_bound"})
+        env = Environment(
+            "spring",
+            K_e=tuple(tab.numbers("K_e", m, positive=True)),
+            x_e=tuple(tab.numbers("x_e", m)),
+            force_bound=_diag(tab, "force_bound", m, default=()) or None,
+        )
+    return env
+
+
+def load_scenario(
+    path: str | Path, overrides: list[str] = (), workspace: str | None = None
+) -> Scenario:
+    """Read, override and validate a scenario file.
+
+    Parameters
+    ----------
+    path
+        Scenario TOML; its ``scenario.robot`` is resolved relative to the scenario file.
+    overrides
+        ``section.key=value`` strings (TOML values), applied before validation.
+    workspace
+        ``"q1=20:70,q2=-80:-30"`` in degrees, replacing ``[workspace]``.
+    """
+    source = str(path)
+    data = copy.deepcopy(read_toml(path))
+    for item in overrides:
+        _set_override(data, item)
+    top = Table(data, source)
+    top.unknown_keys(
+        {
+            "scenario",
+            "gains",
+            "environment",
+            "targets",
+            "initial",
+            "workspace",
+            "simulation",
+            "sensors",
+            "notes",
+        }
+    )
+    meta = top.table("scenario")
+    meta.unknown_keys({"name", "robot", "description"})
+    robot_path = Path(path).parent / meta.string("robot")
+    robot = load_robot(robot_path)
+    m = robot.m
+    joints = [s.name for s in robot.q]
+    if workspace is not None:
+        data["workspace"] = parse_workspace(workspace, joints)
+        top = Table(data, source)
+
+    gains = _gains(top.table("gains"), m)
+    env = _environment(top.table("environment"), m)
+
+    tg = top.table("targets")
+    tg.unknown_keys({"x_d", "f_d", "force_convention"})
+    targets = Targets(
+        tuple(tg.numbers("x_d", m)),
+        tuple(tg.numbers("f_d", m)),
+        tg.string("force_convention", choices=FORCE_CONVENTIONS),
+    )
+
+    ini = top.table("initial")
+    ini.unknown_keys({"q", "unit"})
+    fac = float(angle_factor(ini.get("unit"), source, ini.key("unit")))
+    q0 = tuple(v * fac for v in ini.numbers("q", robot.n))
+
+    ws = top.table("workspace")
+    ws.unknown_keys({"unit", *joints})
+    wfac = float(angle_factor(ws.get("unit"), source, ws.key("unit")))
+    box = []
+    for j in joints:
+        lo, hi = ws.numbers(j, 2)
+        if not lo < hi:
+            raise ws.error(j, f"empty range: lower {lo:g} must be below upper {hi:g}")
+        box.append((lo * wfac, hi * wfac))
+
+    sim = top.table("simulation")
+    sim.unknown_keys({"sample_time", "duration", "substeps", "unit"})
+    tfac = float(unit_factor(sim.get("unit", "s"), source, sim.key("unit")))
+    sample_time = sim.number("sample_time", positive=True) * tfac
+    duration = sim.number("duration", positive=True) * tfac
+    substeps = sim.get("substeps", 4)
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+        raise sim.error("substeps", f"must be a positive integer, got {substeps!r}")
+
+    sen = top.table("sensors", default={})
+    sen.unknown_keys({"encoder_counts_per_rev", "position_noise_rad", "force_noise_N", "seed"})
+    counts = sen.get("encoder_counts_per_rev", None)
+    if counts is not None:
+        counts = sen.number("encoder_counts_per_rev", positive=True)
+    seed = sen.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise sen.error("seed", "must be an integer")
+    sensors = Sensors(
+        counts,
+        sen.number("position_noise_rad", 0.0, nonneg=True),
+        sen.number("force_noise_N", 0.0, nonneg=True),
+        seed,
+    )
+
+    return Scenario(
+        name=meta.string("name"),
+        source=source,
+        robot=robot,
+        gains=gains,
+        environment=env,
+        targets=targets,
+        q0=q0,
+        workspace=tuple(box),
+        sample_time=sample_time,
+        duration=duration,
+        substeps=substeps,
+        sensors=sensors,
+        raw=data,
+    )

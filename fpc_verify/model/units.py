@@ -1,0 +1,67 @@
+"""Units of the robot and scenario files: every number with a dimension states its unit.
+
+A unit is a product of base units with integer powers, e.g. ``"N*m*s^2/rad"``. Each value is
+converted to SI (radians for angles) by an exact factor, so ``deg`` is ``pi/180`` exactly.
+Nothing is guessed: an unknown unit is an error.
+"""
+
+from __future__ import annotations
+
+import re
+
+import sympy as sp
+
+from fpc_verify.errors import InputError
+
+#: base unit -> exact factor to SI
+BASE: dict[str, sp.Expr] = {
+    "1": sp.Integer(1),
+    "m": sp.Integer(1),
+    "mm": sp.Rational(1, 1000),
+    "cm": sp.Rational(1, 100),
+    "kg": sp.Integer(1),
+    "g": sp.Rational(1, 1000),
+    "s": sp.Integer(1),
+    "ms": sp.Rational(1, 1000),
+    "N": sp.Integer(1),
+    "rad": sp.Integer(1),
+    "deg": sp.pi / 180,
+    "rev": 2 * sp.pi,
+    "J": sp.Integer(1),
+}
+
+_FACTOR = re.compile(r"^([A-Za-z1]+)(?:\^(-?\d+))?$")
+
+
+def unit_factor(unit: object, source: str, field: str) -> sp.Expr:
+    """Exact factor that converts a value in ``unit`` to SI.
+
+    Examples
+    --------
+    >>> unit_factor("deg", "f.toml", "q0")
+    pi/180
+    >>> unit_factor("N*m*s^2/rad", "f.toml", "p")
+    1
+    """
+    if not isinstance(unit, str) or not unit.strip():
+        raise InputError(source, field, 'missing unit (state it, e.g. unit = "m")')
+    text = unit.replace(" ", "").replace("·", "*")
+    factor = sp.Integer(1)
+    for i, part in enumerate(text.split("/")):
+        for name in part.split("*"):
+            m = _FACTOR.match(name)
+            if not m or m.group(1) not in BASE:
+                raise InputError(source, field, f"unknown unit {unit!r}")
+            power = int(m.group(2) or 1)
+            factor *= BASE[m.group(1)] ** (power if i == 0 else -power)
+    return factor
+
+
+ANGLE_UNITS = {"rad": sp.Integer(1), "deg": sp.pi / 180}
+
+
+def angle_factor(unit: object, source: str, field: str) -> sp.Expr:
+    """Factor to radians of an angle unit, which must be ``"rad"`` or ``"deg"``."""
+    if unit not in ANGLE_UNITS:
+        raise InputError(source, field, f'angle unit must be "rad" or "deg", got {unit!r}')
+    return ANGLE_UNITS[unit]

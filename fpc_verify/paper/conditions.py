@@ -1,0 +1,444 @@
+"""The conditions of the certificate, each with its two sides, margin and status.
+
+Ids: ``W`` (det J bounded away from 0 on W, so (3) and g_x exist), ``A1`` (T_i > B_gi),
+``A2`` (K_e diagonal positive definite), ``A3`` (|f_ej| <= L_Ej on W: the controller's s_e is
+linear, so (14) is the closed loop), ``A4`` (no actuator saturation, f_x = u_x, from (41)),
+``SAT.F``/``SAT.P`` (SI-GSF), ``SAT.D`` (GSF), ``(8)`` (kappa), ``(17)`` (equilibrium in W),
+``(25)``, ``(18)`` (the paper's route), ``(25')``, ``(18')`` (single-matrix route of
+:mod:`fpc_verify.search.single_matrix`), ``(41)``. See :mod:`fpc_verify.certify` for the status
+rules.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import sympy as sp
+from flint import arb
+
+from fpc_verify.kernel.arb import ball, hi_float, lo_float, mid_float
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, Claim, conjunction
+from fpc_verify.model.saturation import make_saturation
+
+CONSTANTS_OF = {
+    "(18)": ("mu_m", "mu_M", "k_c34", "f_m", "f_M"),
+    "(25)": ("f_m",),
+    "(25')": ("f_m",),
+    "(18')": ("mu_m", "mu_M", "k_c34", "f_m", "f_M"),
+}
+
+
+def _f(a: arb | None, side: str) -> float | None:
+    if a is None:
+        return None
+    return lo_float(a) if side == "lo" else hi_float(a)
+
+
+def make(cid, title, result, lhs_iv, rhs_iv, lhs_att, rhs_att, inputs_proved, evidence):
+    """A "lhs > rhs" condition from enclosures (``*_iv``, may be None) and attained values."""
+    from fpc_verify.certify import Condition
+
+    m_iv = None if lhs_iv is None or rhs_iv is None else lhs_iv - rhs_iv
+    m_att = None if lhs_att is None or rhs_att is None else lhs_att - rhs_att
+    holds = bool(inputs_proved and m_iv is not None and m_iv > 0)
+    if holds:
+        status = PROVED
+    elif m_att is not None and m_att <= 0:
+        status = REFUTED
+    else:
+        status = NOT_REFUTED
+    show_l = lhs_iv if lhs_iv is not None else lhs_att
+    show_r = rhs_iv if rhs_iv is not None else rhs_att
+    margin = _f(m_iv, "lo") if m_iv is not None else (None if m_att is None else mid_float(m_att))
+    return Condition(
+        cid,
+        title,
+        _f(show_l, "lo"),
+        _f(show_r, "hi"),
+        margin,
+        None if m_att is None else hi_float(m_att),
+        holds,
+        status,
+        evidence,
+        result,
+    )
+
+
+def claim_condition(cid, title, result, claim: Claim, lhs=None, rhs=None):
+    from fpc_verify.certify import Condition
+
+    margin = None if lhs is None or rhs is None else lhs - rhs
+    return Condition(
+        cid,
+        title,
+        lhs,
+        rhs,
+        margin,
+        margin,
+        claim.status == PROVED,
+        claim.status,
+        claim.evidence,
+        result,
+    )
+
+
+@lru_cache(maxsize=64)
+def _shape_report(kind: str, ratio: sp.Rational | None):
+    """The saturation checker's verdicts on the normalised function (M = 1).
+
+    sigma_h(x; M) = M sigma_h(x/M; 1) and sigma_s(x; L, M) = M sigma_s(x/M; L/M, 1) exactly
+    ((44)-(46); checked symbolically in tests/test_certify_parts.py). Being nondecreasing,
+    Lipschitz with the same sigma'_M, item (a), item (b) with bound M, and strict increase are
+    all invariant under this scaling, so one check per shape covers every M.
+    """
+    from fpc_verify.paper.saturation_check import check_saturation
+
+    gsf = make_saturation(kind, 1, None if ratio is None else ratio)
+    rep = check_saturation(gsf)
+    return gsf.name, rep.item("gsf").claim(), rep.item("si").claim()
+
+
+def _shape(kind: str, M: float, L: float | None):
+    ratio = None if L is None else sp.Rational(repr(float(L))) / sp.Rational(repr(float(M)))
+    return _shape_report(kind, ratio)
+
+
+def saturation_conditions(gains) -> list:
+    """SAT.F, SAT.P: SI-GSF; SAT.D: GSF (Proposition 1's requirements on s_F, s_P, s_D (7))."""
+    out = []
+    for term, need_si in (("F", True), ("P", True), ("D", False)):
+        kind = gains.saturation[term]
+        M, L = getattr(gains, f"M_{term}"), getattr(gains, f"L_{term}")
+        claims = []
+        for j in range(len(M)):
+            Lj = None if L is None or kind == "sigma_h" else L[j]
+            name, gsf_c, si_c = _shape(kind, M[j], Lj)
+            parts = [gsf_c] + ([si_c] if need_si else [])
+            c = conjunction(f"sigma_{term}{j + 1}", parts, "SI-GSF" if need_si else "GSF")
+            claims.append(
+                Claim(
+                    c.id,
+                    c.status,
+                    f"{term}{j + 1}: M = {M[j]:g} x {name}: "
+                    + "; ".join(f"{p.id} {p.status}" for p in parts),
+                )
+            )
+        c = conjunction(f"SAT.{term}", claims, f"s_{term} is {'an SI-GSF' if need_si else 'a GSF'}")
+        bad = [x for x in claims if x.status != PROVED]
+        ev = "; ".join(x.evidence for x in (bad or claims[:1]))
+        title = {"F": "s_F is an SI-GSF (7)", "P": "s_P is an SI-GSF (7)", "D": "s_D is a GSF (7)"}
+        out.append(
+            claim_condition(
+                f"SAT.{term}", title[term], "prop1", Claim(c.id, c.status, f"{c.evidence} ({ev})")
+            )
+        )
+    return out
+
+
+def kappa_condition(gains, kappa: float) -> tuple:
+    """(8) for kappa = max k_Dj (checker), and the smallest kappa: kappa (1 - 1e-6) is refuted."""
+    from fpc_verify.paper.saturation_kappa import check_kappa
+
+    kinds = [gains.saturation["D"]] * len(gains.K_D)
+    L_D = None if gains.L_D is None else list(gains.L_D)
+    c = check_kappa(kinds, list(gains.K_D), list(gains.M_D), kappa, L_D)
+    k_min = max(gains.K_D)
+    below = check_kappa(kinds, list(gains.K_D), list(gains.M_D), k_min * (1 - 1e-6), L_D)
+    k_min_out = k_min if below.status == REFUTED and c.status == PROVED else None
+    note = (
+        f"; smallest kappa = {k_min:g}: kappa = {k_min * (1 - 1e-6):.9g} is refuted"
+        if k_min_out is not None
+        else ""
+    )
+    cond = claim_condition(
+        "(8)",
+        "(8) holds with kappa = max_j k_Dj",
+        "prop1",
+        Claim("(8)", c.status, c.evidence + note),
+        kappa,
+        k_min,
+    )
+    return cond, k_min_out
+
+
+def _a1(scenario, iv, att, proved):
+    n = scenario.robot.n
+    T = [ball(float(t)) for t in scenario.robot.T]
+    rows, best = [], None
+    for i in range(n):
+        k = f"B_g{i + 1}"
+        c = make("A1", "", "both", T[i], iv.get(k), T[i], att.get(k), proved.get(k, False), "")
+        rows.append((i, c))
+        if best is None or (c.margin_upper or math.inf) < (best[1].margin_upper or math.inf):
+            best = (i, c)
+    i, c = best
+    status = (
+        REFUTED
+        if any(r.status == REFUTED for _, r in rows)
+        else PROVED
+        if all(r.status == PROVED for _, r in rows)
+        else NOT_REFUTED
+    )
+    detail = ", ".join(
+        f"T_{k + 1} = {float(scenario.robot.T[k]):g} vs B_g{k + 1} <= {r.rhs:.6g}" for k, r in rows
+    )
+    from fpc_verify.certify import Condition
+
+    return Condition(
+        "A1",
+        "Assumption 1: T_i > B_gi",
+        c.lhs,
+        c.rhs,
+        c.margin,
+        c.margin_upper,
+        status == PROVED,
+        status,
+        detail,
+        "both",
+    )
+
+
+def _a2(env):
+    from fpc_verify.certify import Condition
+
+    if env.kind == "spring":
+        k = min(env.K_e)
+        return Condition(
+            "A2",
+            "Assumption 2: K_e diagonal positive definite",
+            k,
+            0.0,
+            k,
+            k,
+            True,
+            PROVED,
+            f"spring (4): K_e = diag{list(env.K_e)} N/m, all entries > 0",
+            "prop1",
+        )
+    K = env.stiffness_matrix()
+    return Condition(
+        "A2",
+        "Assumption 2: K_e diagonal positive definite",
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        False,
+        REFUTED,
+        f"plane contact: K_e = k n n^T = {[[round(v, 3) + 0.0 for v in r] for r in K]} N/m "
+        "is rank one (eigenvalues 0 and k), not diagonal positive definite; "
+        "Proposition 1 assumes the spring (4)",
+        "prop1",
+    )
+
+
+def _a3(scenario, fr):
+    g, env = scenario.gains, scenario.environment
+    lin = g.M_E if g.saturation["E"] == "sigma_h" else g.L_E
+    thr = list(lin)
+    if env.force_bound is not None:
+        thr = [min(a, b) for a, b in zip(thr, env.force_bound, strict=True)]
+    worst = min(range(len(thr)), key=lambda j: thr[j] - fr.upper[j])
+    j = worst
+    c = make(
+        "A3",
+        "",
+        "prop1",
+        ball(thr[j]),
+        arb(fr.upper[j]),
+        ball(thr[j]),
+        arb(fr.attained[j]),
+        True,
+        "",
+    )
+    ev = (
+        f"sup_W |f_e{j + 1}| in [{fr.attained[j]:.6g}, {fr.upper[j]:.6g}] N "
+        f"({fr.boxes} sub-boxes, witness q = {[round(v, 6) for v in fr.witness[j]]} rad) vs "
+        f"the linear range {thr[j]:g} N of s_e{'' if env.force_bound is None else ' / bound (5)'}"
+        "; (14) assumes the controller's force term equals f_e"
+    )
+    from fpc_verify.certify import Condition
+
+    return Condition(
+        "A3",
+        "|f_ej| <= L_Ej on W (s_e linear, so (14) holds)",
+        c.lhs,
+        c.rhs,
+        c.margin,
+        c.margin_upper,
+        c.holds,
+        c.status,
+        ev,
+        "prop1",
+    )
+
+
+def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, eq, fr):
+    """All conditions, the list of those not evaluated (and why), and the smallest kappa."""
+    from fpc_verify.certify import Condition
+
+    env, g = scenario.environment, scenario.gains
+    conds, not_eval = [], []
+    Qi = Q_iv
+    ok = lambda names: all(proved.get(k, False) for k in names)  # noqa: E731
+    conds.append(
+        make(
+            "W",
+            "|det J| >= detJ_min > 0 on W: (3) and g_x defined",
+            "both",
+            iv.get("detJ_min"),
+            arb(0),
+            att.get("detJ_min"),
+            arb(0),
+            proved.get("detJ_min", False),
+            "no singular configuration in the workspace",
+        )
+    )
+    conds.append(_a1(scenario, iv, att, proved))
+    conds.append(_a2(env))
+    conds.append(_a3(scenario, fr))
+    conds += saturation_conditions(g)
+    kc, kappa_min = kappa_condition(g, float(mid_float(kappa)))
+    conds.append(kc)
+    fm_i, fm_a = iv.get("f_m"), att.get("f_m")
+    bd = Q_att["beta_d"]
+    r25_i = None if fm_i is None else kappa / fm_i
+    hint_b = [a * mid_float(fm_a) / mid_float(kappa) for a in g.A]
+    ev25 = (
+        f"beta_d = min a_j/b_j = {mid_float(bd):.6g}, kappa / f_m with f_m in "
+        f"[{_f(fm_i, 'lo')}, {mid_float(fm_a):.6g}]"
+    )
+    c25 = make(
+        "(25)",
+        "(25): beta_d > kappa / f_m",
+        "prop1",
+        bd,
+        r25_i,
+        bd,
+        kappa / fm_a,
+        ok(CONSTANTS_OF["(25)"]),
+        ev25,
+    )
+    if not c25.holds:
+        ev25 += (
+            f"; it would hold with b_j < a_j f_m / kappa ~ "
+            f"{[round(h, 4) for h in hint_b]} or k_Dj < beta_d f_m ~ "
+            f"{mid_float(bd) * mid_float(fm_a):.4g}"
+        )
+        c25 = Condition(**{**c25.__dict__, "evidence": ev25})
+    conds.append(c25)
+    conds.append(
+        make(
+            "(25')",
+            "(25'): beta_d > kappa / (4 f_m), single-matrix form of (36)",
+            "prop1",
+            bd,
+            None if fm_i is None else kappa / (4 * fm_i),
+            bd,
+            kappa / (4 * fm_a),
+            ok(CONSTANTS_OF["(25')"]),
+            "needed and sufficient for Q(eps) > 0 at small eps (certify_sdp)",
+        )
+    )
+    if env.kind == "spring":
+        conds.append(
+            make(
+                "(18)",
+                "(18): eps_M = min(eps_1..eps_4) > 0 admits an eps",
+                "prop1",
+                Qi.get("eps_M"),
+                arb(0),
+                Q_att.get("eps_M"),
+                arb(0),
+                ok(CONSTANTS_OF["(18)"]),
+                f"eps_M in [{_f(Qi.get('eps_M'), 'lo')}, {_f(Qi.get('eps_M'), 'hi')}]"
+                " (sign set by eps_3, i.e. by (25))",
+            )
+        )
+        if sdp is not None:
+            e = sdp.eps
+            conds.append(
+                Condition(
+                    "(18')",
+                    "(18'): single-matrix bounds proved at some eps > 0",
+                    e,
+                    0.0,
+                    e,
+                    None if sdp.eps_sup is None else sdp.eps_sup.upper,
+                    sdp.status == PROVED and ok(CONSTANTS_OF["(18')"]),
+                    sdp.status,
+                    sdp.evidence,
+                    "prop1",
+                )
+            )
+        else:
+            not_eval.append("(18'): the single-matrix SDP needs every sound constant")
+        if eq is not None:
+            conds.append(
+                Condition(
+                    "(17)",
+                    "(17): the equilibrium exists, is unique in x, and lies inside W",
+                    eq.margin,
+                    0.0,
+                    eq.margin,
+                    eq.margin,
+                    eq.status == PROVED,
+                    eq.status,
+                    eq.evidence,
+                    "prop1",
+                )
+            )
+    else:
+        not_eval += [
+            "(17), (18), (18'), beta_F (23), beta_M (26), eps_1, eps_3, eps_4: need the "
+            "k_ej of the spring (4); the plane has none (Assumption 2 fails)"
+        ]
+    u_i, l_i = Qi.get("u_M"), Qi.get("lhs_41")
+    ok41 = ok(
+        [f"B_g{i + 1}" for i in range(scenario.robot.n)]
+        + [f"B_J{i + 1}" for i in range(scenario.robot.n)]
+    )
+    ev41 = (
+        f"u_M = min_i (T_i - B_gi)/B_Ji in [{_f(u_i, 'lo')}, {_f(u_i, 'hi')}], "
+        f"sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2) = {mid_float(Q_att['lhs_41']):.6g}; "
+        "M_E bounds the controller's force term s_e (Assumption 3 in the paper's reading)"
+    )
+    c41 = make(
+        "(41)",
+        "(41): sqrt(sum (M_F + M_P + M_D + M_E)^2) < u_M",
+        "sec4",
+        u_i,
+        l_i,
+        Q_att.get("u_M"),
+        Q_att["lhs_41"],
+        ok41,
+        ev41,
+    )
+    if not c41.holds and Q_att.get("u_M") is not None:
+        scale = mid_float(Q_att["u_M"]) / mid_float(Q_att["lhs_41"])
+        c41 = Condition(
+            **{
+                **c41.__dict__,
+                "evidence": ev41 + f"; it would hold with every M "
+                f"scaled by c < u_M / lhs ~ {scale:.4g}",
+            }
+        )
+    conds.append(c41)
+    a4 = Condition(
+        "A4",
+        "Assumption 4 as (14) uses it: no actuator saturation, f_x = u_x",
+        c41.lhs,
+        c41.rhs,
+        c41.margin,
+        c41.margin_upper,
+        c41.holds,
+        PROVED if c41.holds else NOT_REFUTED,
+        "follows from (41) (with W, A1)"
+        if c41.holds
+        else "(41) does not hold, so nothing proves the torques stay unsaturated "
+        "(they may or may not saturate: (41) is only sufficient, Remark 2)",
+        "prop1",
+    )
+    conds.append(a4)
+    return conds, not_eval, kappa_min

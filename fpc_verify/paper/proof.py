@@ -1,0 +1,336 @@
+"""The step engine: the paper's proofs as lists of checkable steps, and the report over them.
+
+A :class:`Step` records one claim of a proof: its id, the paper's equation number, the claim as a
+sympy object, its kind (identity, inequality, definiteness, implication, definition, lemma), what
+it assumes, which earlier steps it uses, and a ``check`` callable that decides it. A step printed
+in the paper that turns out false is ``refuted`` with evidence; a corrected step beside it names
+it in ``corrects`` and replaces it for everything downstream.
+
+The proof modules live in :mod:`fpc_verify.paper.proofs` (installed with the package; the top-level
+``proofs/README.md`` points there). Each module defines ``TITLE``, ``CONCLUSION`` (the ids of its
+final steps) and ``steps() -> list[Step]``.
+
+Public API
+----------
+``run_steps(modules=None) -> list[StepResult]``, ``check_all(robots, scenarios) -> ProofReport``,
+``ProofReport.to_dict()``, ``ProofReport.corrected_steps()`` (refuted id -> correcting id),
+``ProofReport.refuted_steps()``, ``ProofReport.required_steps()``, ``ProofReport.exit_code()``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, check_status
+
+KINDS = ("identity", "inequality", "definiteness", "implication", "definition", "lemma")
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a step's check returns: a status, a one-line evidence and how it was checked."""
+
+    status: str
+    evidence: str
+    method: str = ""
+
+    def __post_init__(self):
+        check_status(self.status)
+
+
+@dataclass(frozen=True)
+class Step:
+    """One claim of a proof.
+
+    Parameters
+    ----------
+    id
+        Stable id, e.g. ``"P1.33"``; a correction of a printed step gets a ``c`` suffix.
+    equation
+        The paper's equation number(s), e.g. ``"(33)"``, or ``""`` for an added step.
+    kind
+        One of :data:`KINDS`.
+    statement
+        One line in words.
+    claim
+        A zero-argument callable returning the claim as a sympy object (lazily built).
+    check
+        A zero-argument callable returning an :class:`Outcome`.
+    assumes
+        Hypotheses in words (the paper's assumption or property numbers where they exist).
+    uses
+        Ids of earlier steps this one rests on.
+    corrects
+        Id of the refuted printed step this one replaces.
+    printed
+        True when the step is the paper's own claim; False for added or corrected steps.
+    """
+
+    id: str
+    equation: str
+    kind: str
+    statement: str
+    claim: Callable[[], sp.Basic]
+    check: Callable[[], Outcome]
+    assumes: tuple[str, ...] = ()
+    uses: tuple[str, ...] = ()
+    corrects: str | None = None
+    printed: bool = True
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"step {self.id}: kind must be one of {KINDS}, got {self.kind!r}")
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """A checked step: everything of :class:`Step` as data, plus status and evidence."""
+
+    id: str
+    equation: str
+    kind: str
+    statement: str
+    claim: str
+    status: str
+    evidence: str
+    method: str
+    assumptions: tuple[str, ...]
+    uses: tuple[str, ...]
+    corrects: str | None
+    printed: bool
+    module: str
+    seconds: float
+
+    def to_dict(self) -> dict:
+        """The JSON object of ``check-proofs --json`` for one step."""
+        return {
+            "id": self.id,
+            "equation": self.equation,
+            "kind": self.kind,
+            "claim": self.claim,
+            "status": self.status,
+            "evidence": self.evidence,
+            "assumptions": list(self.assumptions),
+            "corrects": self.corrects,
+        }
+
+
+@dataclass(frozen=True)
+class AssumptionCheck:
+    """Does an assumption a step needs hold for a bundled scenario (or robot)?
+
+    ``holds`` is True, False, or None when it could not be decided. ``required`` marks
+    assumptions the corrected conclusion needs, so a violation fails the run.
+    """
+
+    assumption: str
+    scenario: str
+    holds: bool | None
+    evidence: str
+    required: bool = True
+
+    def to_dict(self) -> dict:
+        return {
+            "assumption": self.assumption,
+            "scenario": self.scenario,
+            "holds": self.holds,
+            "evidence": self.evidence,
+        }
+
+
+def proof_modules() -> list:
+    """The proof modules of :mod:`fpc_verify.paper.proofs`, in the order of the paper."""
+    from fpc_verify.paper import proofs
+
+    mods = []
+    for info in pkgutil.iter_modules(proofs.__path__):
+        if not info.name.startswith("_"):
+            mod = importlib.import_module(f"{proofs.__name__}.{info.name}")
+            if hasattr(mod, "steps") and hasattr(mod, "CONCLUSION"):
+                mods.append(mod)
+    return sorted(mods, key=lambda m: getattr(m, "ORDER", 99))
+
+
+def _claim_text(step: Step) -> str:
+    try:
+        return " ".join(sp.sstr(step.claim()).split())
+    except Exception as exc:  # a display problem must not hide the verdict
+        return f"<claim not printable: {type(exc).__name__}: {exc}>"
+
+
+def run_step(step: Step, module: str = "") -> StepResult:
+    """Check one step; an exception in a check is a bug, reported as ``not refuted``."""
+    t0 = time.perf_counter()
+    try:
+        out = step.check()
+    except Exception as exc:  # noqa: BLE001 - keep going: one broken check must not hide others
+        out = Outcome(NOT_REFUTED, f"check failed to run: {type(exc).__name__}: {exc}", "error")
+    return StepResult(
+        id=step.id,
+        equation=step.equation,
+        kind=step.kind,
+        statement=step.statement,
+        claim=_claim_text(step),
+        status=out.status,
+        evidence=out.evidence,
+        method=out.method,
+        assumptions=step.assumes,
+        uses=step.uses,
+        corrects=step.corrects,
+        printed=step.printed,
+        module=module,
+        seconds=time.perf_counter() - t0,
+    )
+
+
+_RESULTS: dict[tuple, tuple[list[StepResult], list[str]]] = {}
+
+
+def run_steps(
+    modules: Sequence | None = None, reuse: bool = True
+) -> tuple[list[StepResult], list[str]]:
+    """Run every step of the proof modules; returns (results, conclusion ids).
+
+    The steps are robot-independent and deterministic, so one process checks them once
+    (``reuse=False`` forces a new run).
+    """
+    mods = list(modules) if modules is not None else proof_modules()
+    key = tuple((m.__name__, id(m)) for m in mods)
+    if reuse and key in _RESULTS:
+        res, conc = _RESULTS[key]
+        return list(res), list(conc)
+    results, conclusions = [], []
+    for mod in mods:
+        name = mod.__name__.rsplit(".", 1)[-1]
+        for step in mod.steps():
+            results.append(run_step(step, name))
+        conclusions.extend(mod.CONCLUSION)
+    ids = [r.id for r in results]
+    dup = {i for i in ids if ids.count(i) > 1}
+    if dup:
+        raise ValueError(f"duplicate step ids: {sorted(dup)}")
+    _RESULTS[key] = (list(results), list(conclusions))
+    return results, conclusions
+
+
+@dataclass
+class ProofReport:
+    """All step results, assumption checks and robot checks of one ``check-proofs`` run."""
+
+    steps: list[StepResult]
+    conclusions: list[str]
+    assumption_checks: list[AssumptionCheck] = field(default_factory=list)
+    robot_checks: dict[str, list] = field(default_factory=dict)
+    seconds: float = 0.0
+
+    def by_id(self) -> dict[str, StepResult]:
+        return {s.id: s for s in self.steps}
+
+    def refuted_steps(self) -> list[StepResult]:
+        return [s for s in self.steps if s.status == REFUTED]
+
+    def corrected_steps(self) -> dict[str, str]:
+        """Refuted step id -> id of the step that corrects it (and is used downstream)."""
+        return {s.corrects: s.id for s in self.steps if s.corrects}
+
+    def resolve(self, step_id: str) -> str:
+        """The id actually used for ``step_id``: its correction if it was refuted."""
+        seen = set()
+        corr = self.corrected_steps()
+        st = self.by_id()
+        while step_id in corr and st.get(step_id) and st[step_id].status != PROVED:
+            if step_id in seen:
+                break
+            seen.add(step_id)
+            step_id = corr[step_id]
+        return step_id
+
+    def required_steps(self) -> list[str]:
+        """Ids of every step the final conclusions rest on, after corrections."""
+        st, out, stack = self.by_id(), [], [self.resolve(c) for c in self.conclusions]
+        while stack:
+            sid = stack.pop()
+            if sid in out:
+                continue
+            out.append(sid)
+            if sid in st:
+                stack.extend(self.resolve(u) for u in st[sid].uses)
+        return out
+
+    def failures(self) -> list[str]:
+        """Why the run does not establish its conclusion (empty when it does)."""
+        st, bad = self.by_id(), []
+        for sid in self.required_steps():
+            s = st.get(sid)
+            if s is None:
+                bad.append(f"{sid}: step missing")
+            elif s.status != PROVED:
+                bad.append(f"{sid} {s.equation}: {s.status}")
+        for a in self.assumption_checks:
+            if a.required and a.holds is not True:
+                verdict = "fails" if a.holds is False else "undecided"
+                bad.append(f"{a.scenario}: {a.assumption} {verdict}")
+        for robot, checks in self.robot_checks.items():
+            for c in checks:
+                if c.required and c.status != PROVED:
+                    bad.append(f"{robot}: {c.id} {c.status}")
+        return bad
+
+    def exit_code(self) -> int:
+        """0 when every step used by the conclusions is proved (after corrections), else 1."""
+        return 0 if not self.failures() else 1
+
+    def to_dict(self) -> dict:
+        """The JSON of ``check-proofs --json``."""
+        return {
+            "steps": [s.to_dict() for s in self.steps],
+            "assumption_checks": [a.to_dict() for a in self.assumption_checks],
+            "robot_checks": {k: [c.to_dict() for c in v] for k, v in self.robot_checks.items()},
+        }
+
+
+def check_all(
+    robots: Iterable = (), scenarios: Iterable = (), modules: Sequence | None = None
+) -> ProofReport:
+    """Run the paper's steps, the robot checks of every robot and the scenario assumption checks.
+
+    Parameters
+    ----------
+    robots
+        :class:`~fpc_verify.model.robot.Robot` objects, checked on their whole configuration space.
+    scenarios
+        :class:`~fpc_verify.model.scenario.Scenario` objects: their robot is checked on the
+        scenario's
+        workspace, and the assumptions of the proof are tested against the scenario.
+    """
+    from fpc_verify.paper.proofs.scenario_checks import check_scenario
+    from fpc_verify.paper.robot_checks import check_robot
+
+    t0 = time.perf_counter()
+    results, conclusions = run_steps(modules)
+    report = ProofReport(results, conclusions)
+    for r in robots:
+        report.robot_checks[r.source] = check_robot(r)
+    for sc in scenarios:
+        report.robot_checks[f"{sc.robot.source} on {sc.source}"] = check_robot(
+            sc.robot, sc.workspace
+        )
+        report.assumption_checks.extend(check_scenario(sc))
+    report.seconds = time.perf_counter() - t0
+    return report
+
+
+def conclusion_status(report: ProofReport) -> str:
+    """PROVED when :meth:`ProofReport.exit_code` is 0, REFUTED if a required step is refuted."""
+    if not report.failures():
+        return PROVED
+    st = report.by_id()
+    if any(st[s].status == REFUTED for s in report.required_steps() if s in st):
+        return REFUTED
+    return NOT_REFUTED

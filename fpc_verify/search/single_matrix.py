@@ -1,0 +1,421 @@
+"""The same bounds as the paper, used as single matrices: the largest admissible epsilon by SDP.
+
+The paper bounds Vdot by three 2x2 blocks (36) and V from below by the 3x3 matrix (31). With
+a = ||s_F + s_P||, t = ||theta||, v = ||xdot|| (all >= 0), the scalar bound the paper reaches
+after (34)-(35) is exactly
+
+    Vdot <= -eps a^2 + eps kappa a t + kappa t v - (f_m - eps beta_M) v^2 - kappa beta_d t^2
+            + eps f_M a v  =  -w^T Q(eps) w,   w = (a, t, v),
+
+    Q(eps) = [[eps,             -eps kappa/2,  -eps f_M/2     ],
+              [-eps kappa/2,     kappa beta_d, -kappa/2       ],
+              [-eps f_M/2,      -kappa/2,       f_m - eps beta_M]].
+
+(36) is one way of splitting Q into three 2x2 PSD blocks (each diagonal entry halved); asking for
+Q > 0 directly is weaker. For eps -> 0+ it needs only ``beta_d > kappa / (4 f_m)``, a quarter of
+(25). Q is affine in eps, so {eps : Q(eps) > 0} is an interval (0, eps_Q); with the
+equilibrium-centred V (see :mod:`fpc_verify.certify`) positivity needs the 2x2
+
+    W1c(eps, alpha) = [[alpha / (beta_F + beta_P), -eps mu_M], [-eps mu_M, mu_m]] > 0,
+
+and the paper's (31) the 3x3 W1; both give eps < sqrt(alpha) eps_1 with eps_1 of (19)/(67).
+
+Search is untrusted, checking is small: cvxpy + Clarabel maximise eps (then choose alpha); the
+result is then *verified* at a float eps_0 <= eps* by Sylvester's criterion in arb ball
+arithmetic (every leading principal minor > 0), with the sound worst-case ends of the constants
+(f_m, mu_m, beta_d lower; f_M, mu_M, beta_F, beta_P, beta_M upper). Each such end is itself a
+valid bound, so the verified matrices bound the true Vdot and V. Q(eps_0) > 0 and Q(0) >= 0 give
+Q(eps) > 0 on all of (0, eps_0] by convexity. A closed form of sup eps (smallest positive root of
+det Q / eps) is enclosed in arb as a cross-check of the solver.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+from flint import arb
+
+from fpc_verify.kernel.arb import Enclosure, hi_float, lo_float
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+
+#: Constants of the decrease and positivity bounds, as balls on their safe side.
+KEYS = ("kappa", "beta_d", "f_m", "f_M", "beta_M", "mu_m", "mu_M", "beta_F", "beta_P")
+
+
+def Q_matrix(eps, c: dict):
+    """Q(eps) of the single-matrix decrease bound (see module docstring)."""
+    k, bd, fm, fM, bM = c["kappa"], c["beta_d"], c["f_m"], c["f_M"], c["beta_M"]
+    return [
+        [eps, -eps * k / 2, -eps * fM / 2],
+        [-eps * k / 2, k * bd, -k / 2],
+        [-eps * fM / 2, -k / 2, fm - eps * bM],
+    ]
+
+
+def split_blocks(eps, c: dict):
+    """The three 2x2 matrices of (36) in the order (w_2, w_3, w_4)."""
+    k, bd, fm, fM, bM = c["kappa"], c["beta_d"], c["f_m"], c["f_M"], c["beta_M"]
+    return (
+        [[eps, -eps * k], [-eps * k, k * bd]],
+        [[k * bd, -k], [-k, fm - eps * bM]],
+        [[eps, -eps * fM], [-eps * fM, fm - eps * bM]],
+    )
+
+
+def W1_matrix(eps, alpha, c: dict):
+    """The paper's positivity matrix (31) (= A of (62))."""
+    mM, mm = c["mu_M"], c["mu_m"]
+    return [
+        [alpha / c["beta_F"], -eps * mM, 0 * eps],
+        [-eps * mM, mm, -eps * mM],
+        [0 * eps, -eps * mM, alpha / c["beta_P"]],
+    ]
+
+
+def W1c_matrix(eps, alpha, c: dict):
+    """Positivity matrix of the equilibrium-centred V, in (||s_F + s_P||, ||xdot||)."""
+    return [[alpha / (c["beta_F"] + c["beta_P"]), -eps * c["mu_M"]], [-eps * c["mu_M"], c["mu_m"]]]
+
+
+def _det(M):
+    n = len(M)
+    if n == 1:
+        return M[0][0]
+    if n == 2:
+        return M[0][0] * M[1][1] - M[0][1] * M[1][0]
+    return sum(
+        ((-1) ** j) * M[0][j] * _det([row[:j] + row[j + 1 :] for row in M[1:]]) for j in range(n)
+    )
+
+
+def leading_minors(M) -> list:
+    return [_det([row[:k] for row in M[:k]]) for k in range(1, len(M) + 1)]
+
+
+def pd_proved(M) -> bool:
+    """Sylvester's criterion in ball arithmetic: every leading principal minor is > 0."""
+    return all(m > 0 for m in leading_minors(M))
+
+
+def eps_Q_closed(c: dict) -> arb | None:
+    """Enclosure of sup{eps > 0 : Q(eps) > 0}: the smallest positive root of det Q(eps)/eps.
+
+    det Q / eps = c0 + c1 eps + c2 eps^2 with c0 = K f_m - kappa^2/4 (K = kappa beta_d),
+    c1 = -(K beta_M + kappa^2 (f_m + f_M)/4 + K f_M^2/4), c2 = kappa^2 beta_M / 4. ``None`` when
+    c0 is not proved > 0 (then no eps > 0 is proved admissible).
+    """
+    k, bd, fm, fM, bM = (c[key] for key in ("kappa", "beta_d", "f_m", "f_M", "beta_M"))
+    K = k * bd
+    c0 = K * fm - k * k / 4
+    c1 = -(K * bM + k * k * (fm + fM) / 4 + K * fM * fM / 4)
+    c2 = k * k * bM / 4
+    if not c0 > 0:
+        return None
+    disc = c1 * c1 - 4 * c0 * c2
+    return 2 * c0 / (-c1 + disc.sqrt())  # the smaller root, without cancellation
+
+
+def eps_1(c: dict) -> arb:
+    """(19) = (67) with alpha -> 1: sqrt(mu_m / (mu_M^2 (beta_F + beta_P)))."""
+    return (c["mu_m"] / (c["mu_M"] ** 2 * (c["beta_F"] + c["beta_P"]))).sqrt()
+
+
+@dataclass(frozen=True)
+class SdpResult:
+    """The single-matrix bound: verified eps_0 and alpha_0, the solver's eps*, closed forms."""
+
+    status: str
+    eps: float | None  # eps_M_sdp: every eps in (0, eps] is proved admissible
+    alpha: float | None
+    eps_solver: float | None
+    eps_sup: Enclosure | None  # closed form of min(eps_1, eps_Q)
+    eps_Q: Enclosure | None
+    evidence: str
+
+    def to_dict(self) -> dict:
+        return {
+            "status": self.status,
+            "eps_M_sdp": self.eps,
+            "alpha": self.alpha,
+            "eps_solver": self.eps_solver,
+            "eps_sup": None if self.eps_sup is None else self.eps_sup.to_dict(),
+            "eps_Q": None if self.eps_Q is None else self.eps_Q.to_dict(),
+            "evidence": self.evidence,
+        }
+
+
+def verify(eps: float, alpha: float, c: dict) -> tuple[bool, str]:
+    """Exact re-check (no solver): Q(eps), W1(eps, alpha), W1c(eps, alpha) > 0 and alpha < 1."""
+    e, a = arb(eps), arb(alpha)
+    parts = [
+        ("Q(eps)", pd_proved(Q_matrix(e, c))),
+        ("W1 (31)", pd_proved(W1_matrix(e, a, c))),
+        ("W1c", pd_proved(W1c_matrix(e, a, c))),
+        ("0 < alpha < 1", 0 < alpha < 1),
+        ("eps > 0", eps > 0),
+    ]
+    bad = [n for n, ok in parts if not ok]
+    if bad:
+        return False, "not proved: " + ", ".join(bad)
+    return True, (
+        f"Sylvester minors > 0 in ball arithmetic at eps = {eps:.6g}, alpha = {alpha:.6g} "
+        "for Q, (31) and the centred 2x2"
+    )
+
+
+def _float_consts(c: dict) -> dict:
+    # worst-case ends as floats for the solver only (never used in a proof)
+    return {k: float(v.mid()) for k, v in c.items()}
+
+
+def _solve_eps(f: dict, scale: float) -> float | None:
+    e, a = cp.Variable(), cp.Variable()
+    es = e * scale
+    Q = Q_matrix(es, f)
+    dq = [1 / math.sqrt(scale), 1 / math.sqrt(f["kappa"] * f["beta_d"]), 1 / math.sqrt(f["f_m"])]
+    Qs = cp.bmat([[Q[i][j] * dq[i] * dq[j] for j in range(3)] for i in range(3)])
+    W = W1c_matrix(es, a, f)
+    dw = [math.sqrt(f["beta_F"] + f["beta_P"]), 1 / math.sqrt(f["mu_m"])]
+    Ws = cp.bmat([[W[i][j] * dw[i] * dw[j] for j in range(2)] for i in range(2)])
+    prob = cp.Problem(cp.Maximize(e), [Qs >> 0, Ws >> 0, a <= 1, a >= 0, e >= 0])
+    try:
+        prob.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError:
+        return None
+    if prob.status not in ("optimal", "optimal_inaccurate") or e.value is None:
+        return None
+    return float(e.value) * scale
+
+
+def _best_alpha(f: dict, eps: float) -> float | None:
+    """alpha balancing V's quadratic margin against the weight 1 - alpha of (28).
+
+    Maximise tau with lambda_min(W1c(eps, alpha)) >= tau lambda_min(W1c(eps, 1)) (in the
+    diagonally scaled coordinates) and 1 - alpha >= tau: alpha near 1 makes the quadratic part
+    of (30) large, alpha near eps^2/eps_1^2 makes the (1 - alpha) P term (which gives radial
+    unboundedness) large. Any alpha in (eps^2/eps_1^2, 1) is admissible; this is a choice.
+    """
+    d = [math.sqrt(f["beta_F"] + f["beta_P"]), 1 / math.sqrt(f["mu_m"])]
+
+    def scaled(alpha):
+        W = W1c_matrix(eps, alpha, f)
+        return [[W[i][j] * d[i] * d[j] for j in range(2)] for i in range(2)]
+
+    lam1 = float(np.linalg.eigvalsh(np.array(scaled(1.0), dtype=float))[0])
+    if lam1 <= 0:
+        return None
+    a, tau = cp.Variable(), cp.Variable()
+    prob = cp.Problem(
+        cp.Maximize(tau), [cp.bmat(scaled(a)) - tau * lam1 * np.eye(2) >> 0, 1 - a >= tau, a <= 1]
+    )
+    try:
+        prob.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError:
+        return None
+    return None if a.value is None else float(a.value)
+
+
+def _evidence(eps_solver: float | None, ev: str, sup: Enclosure) -> str:
+    note = (
+        "solver gave no solution; closed form used as the candidate"
+        if eps_solver is None
+        else f"Clarabel eps* = {eps_solver:.9g}"
+    )
+    return f"{note}; {ev}; closed form sup eps in [{sup.lower:.9g}, {sup.upper:.9g}]"
+
+
+def solve(c: dict, c_attained: dict | None = None, given: dict | None = None) -> SdpResult:
+    """Largest eps (and a good alpha) for which the single-matrix bounds are proved.
+
+    ``c`` holds the sound worst-case ends (balls); ``c_attained`` the attained ends (sampled
+    values, real witnesses), used only to say ``refuted`` when even those fail (25').
+    ``given`` (a saved :meth:`SdpResult.to_dict`) replaces the search by a re-verification of
+    its eps and alpha: no solver runs then.
+    """
+    e1 = eps_1(c)
+    eQ = eps_Q_closed(c)
+    if eQ is None:
+        status, why = NOT_REFUTED, "not proved"
+        if c_attained is not None:
+            ca = c_attained
+            c0 = ca["kappa"] * ca["beta_d"] * ca["f_m"] - ca["kappa"] ** 2 / 4
+            if c0 <= 0:
+                status, why = REFUTED, "refuted at the attained constants"
+        return SdpResult(
+            status,
+            None,
+            None,
+            None,
+            None,
+            None,
+            f"Q(eps) > 0 for small eps needs beta_d f_m > kappa/4 (25'): {why}",
+        )
+    both = e1.min(eQ)
+    sup, encQ = Enclosure.of(both), Enclosure.of(eQ)
+    if given is not None:
+        eps_star = given.get("eps_solver")
+        eps0, alpha = given.get("eps_M_sdp"), given.get("alpha")
+        if eps0 is None or alpha is None:
+            return SdpResult(
+                NOT_REFUTED,
+                None,
+                None,
+                eps_star,
+                sup,
+                encQ,
+                _evidence(eps_star, "no candidate eps verified in ball arithmetic", sup),
+            )
+        ok, ev = verify(float(eps0), float(alpha), c)
+        return SdpResult(
+            PROVED if ok else NOT_REFUTED,
+            eps0 if ok else None,
+            alpha if ok else None,
+            eps_star,
+            sup,
+            encQ,
+            _evidence(eps_star, ("verified: " if ok else "") + ev, sup),
+        )
+    f = _float_consts(c)
+    eps_star = _solve_eps(f, max(hi_float(both), 1e-300))
+    if eps_star is None or not eps_star > 0:
+        eps_star = None
+    candidate = eps_star if eps_star is not None else lo_float(both)
+    for back in (1e-9, 1e-7, 1e-5, 1e-3, 1e-2, 0.1, 0.5, 0.9):
+        eps0 = candidate * (1 - back)
+        alpha = _best_alpha(f, eps0)
+        if alpha is None or not 0 < alpha < 1:
+            continue
+        ok, ev = verify(eps0, alpha, c)
+        if ok:
+            return SdpResult(
+                PROVED,
+                eps0,
+                alpha,
+                eps_star,
+                sup,
+                encQ,
+                _evidence(eps_star, "verified: " + ev, sup),
+            )
+    return SdpResult(
+        NOT_REFUTED,
+        None,
+        None,
+        eps_star,
+        sup,
+        encQ,
+        _evidence(eps_star, "no candidate eps verified in ball arithmetic", sup),
+    )
+
+
+def algebra_claims() -> list:
+    """Exact (sympy) checks of the algebra this module relies on, as :class:`Claim` objects.
+
+    * ``sdp.Q``: the scalar bound after (34)-(35) equals -w^T Q(eps) w identically;
+    * ``sdp.split``: (36)'s three halved blocks sum to the same polynomial (so (36) is one PSD
+      splitting of Q, and Q > 0 is weaker than the three blocks > 0);
+    * ``sdp.detQ``: det Q(eps) = eps (c0 + c1 eps + c2 eps^2) with the coefficients of
+      :func:`eps_Q_closed`; ``sdp.small_eps``: the leading minors in the order (t, v, a) tend to
+      (K, c0, 0+) so Q(eps) > 0 for small eps iff c0 = kappa beta_d f_m - kappa^2/4 > 0 (25');
+    * ``sdp.W1``: det (31) = (65); ``sdp.W1c``: det of the centred 2x2 = alpha mu_m/(beta_F +
+      beta_P) - eps^2 mu_M^2, so both give eps < sqrt(alpha) eps_1 (67);
+    * ``sdp.blocks``: the three block determinants of (36) are > 0 iff eps < eps_2, eps_3, eps_4.
+    """
+    import sympy as sp
+
+    from fpc_verify.kernel.status import PROVED, REFUTED, Claim
+
+    e, a, t, v, al = sp.symbols("epsilon a t v alpha", positive=True)
+    k, bd, fm, fM, bM, mm, mM, bF, bP = sp.symbols(
+        "kappa beta_d f_m f_M beta_M mu_m mu_M beta_F beta_P", positive=True
+    )
+    c = {
+        "kappa": k,
+        "beta_d": bd,
+        "f_m": fm,
+        "f_M": fM,
+        "beta_M": bM,
+        "mu_m": mm,
+        "mu_M": mM,
+        "beta_F": bF,
+        "beta_P": bP,
+    }
+    w = sp.Matrix([a, t, v])
+    R = (
+        -e * a**2
+        + e * k * a * t
+        + k * t * v
+        - (fm - e * bM) * v**2
+        - k * bd * t**2
+        + e * fM * a * v
+    )
+    Q = sp.Matrix(Q_matrix(e, c))
+    out = []
+
+    def claim(cid, ok, what):
+        out.append(
+            Claim(
+                cid,
+                PROVED if ok else REFUTED,
+                what + (" (sympy: expanded difference is 0)" if ok else " FAILS"),
+            )
+        )
+
+    claim(
+        "sdp.Q",
+        sp.expand(R + (w.T * Q * w)[0]) == 0,
+        "bound after (34)-(35) == -w^T Q(eps) w, w = (||s_F+s_P||, ||theta||, ||xdot||)",
+    )
+    B2, B3, B4 = (sp.Matrix(m) for m in split_blocks(e, c))
+    w2, w3, w4 = sp.Matrix([a, t]), sp.Matrix([t, v]), sp.Matrix([a, v])
+    split = -(w2.T * B2 * w2 + w3.T * B3 * w3 + w4.T * B4 * w4)[0] / 2
+    claim("sdp.split", sp.expand(split - R) == 0, "(36): sum of the three halved blocks == bound")
+    K = k * bd
+    c0 = K * fm - k**2 / 4
+    c1 = -(K * bM + k**2 * (fm + fM) / 4 + K * fM**2 / 4)
+    c2 = k**2 * bM / 4
+    claim(
+        "sdp.detQ",
+        sp.expand(Q.det() - e * (c0 + c1 * e + c2 * e**2)) == 0,
+        "det Q(eps) == eps (c0 + c1 eps + c2 eps^2)",
+    )
+    P = Q.extract([1, 2, 0], [1, 2, 0])
+    m1, m2 = P[0, 0], P[:2, :2].det()
+    claim(
+        "sdp.small_eps",
+        sp.expand(m1 - K) == 0
+        and sp.expand(m2.subs(e, 0) - c0) == 0
+        and sp.expand(sp.cancel(P.det() / e).subs(e, 0) - c0) == 0,
+        "minors in the order (theta, xdot, s): K, -> c0, det/eps -> c0 as eps -> 0+",
+    )
+    W1 = sp.Matrix(W1_matrix(e, al, c))
+    claim(
+        "sdp.W1",
+        sp.simplify(W1.det() - (al**2 * mm / (bF * bP) - (1 / bF + 1 / bP) * al * mM**2 * e**2))
+        == 0,
+        "det (31) == (65)",
+    )
+    W1c = sp.Matrix(W1c_matrix(e, al, c))
+    e1 = sp.sqrt(al * mm / (mM**2 * (bF + bP)))
+    claim(
+        "sdp.W1c",
+        sp.simplify(W1c.det() - mM**2 * (e1**2 - e**2)) == 0,
+        "det of the centred 2x2 == mu_M^2 (alpha eps_1^2 - eps^2): eps < sqrt(alpha) eps_1 (67)",
+    )
+    d2 = sp.factor(B2.det())
+    d3 = sp.expand(B3.det())
+    d4 = sp.factor(B4.det())
+    ok = (
+        sp.simplify(d2 - e * k * (bd - e * k)) == 0
+        and sp.simplify(d3 - k * bd * bM * ((bd * fm - k) / (bd * bM) - e)) == 0
+        and sp.simplify(d4 - e * (bM + fM**2) * (fm / (bM + fM**2) - e)) == 0
+    )
+    claim(
+        "sdp.blocks",
+        ok,
+        "det of the (36) blocks: eps k (beta_d - eps k), "
+        "k beta_d beta_M (eps_3 - eps), eps (beta_M + f_M^2)(eps_4 - eps): (20)-(22)",
+    )
+    return out
