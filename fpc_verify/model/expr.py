@@ -11,6 +11,7 @@ of the proof issue can work on the very numbers the file printed.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from fpc_verify.errors import InputError
+from fpc_verify.limits import clip, exceeded, limit
 
 #: Whitelisted functions: name -> (sympy constructor, number of arguments or None for 2+).
 FUNCTIONS: dict[str, tuple[object, int | None]] = {
@@ -34,12 +36,13 @@ FUNCTIONS: dict[str, tuple[object, int | None]] = {
     "max": (sp.Max, None),
 }
 CONSTANTS = {"pi": sp.pi}
-MAX_EXPONENT = 64
+MAX_EXPONENT = int(limit("max_exponent"))
 
 _TOKEN = re.compile(
     r"\s*(?:(?P<num>(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)|(?P<name>[A-Za-z_][A-Za-z_0-9]*)"
     r"|(?P<op>\*\*|[-+*/^(),]))"
 )
+_NOT_FINITE = (sp.zoo, sp.nan, sp.oo, -sp.oo)
 
 
 @dataclass(frozen=True)
@@ -56,26 +59,91 @@ def _tokenize(text: str, source: str, field: str) -> list[_Tok]:
         m = _TOKEN.match(text, pos)
         if not m or m.end() == pos:
             bad = text[pos:].lstrip()[:1]
-            raise InputError(source, field, f"unexpected character {bad!r} in expression {text!r}")
+            raise InputError(
+                source, field, f"unexpected character {bad!r} in expression {clip(text)!r}"
+            )
         kind = m.lastgroup
         toks.append(_Tok(kind, m.group(kind), m.start(kind)))
         pos = m.end()
     return toks
 
 
-def number(text: str) -> sp.Rational:
-    """Exact rational of a decimal literal: ``"0.35"`` -> ``7/20``, ``"1e-3"`` -> ``1/1000``."""
-    return sp.Rational(text)
+def number(text: str, source: str = "expression", field: str = "") -> sp.Rational:
+    """Exact rational of a decimal literal: ``"0.35"`` -> ``7/20``, ``"1e-3"`` -> ``1/1000``.
+
+    The literal's digits, its exponent and its value are checked against ``max_literal_digits``,
+    ``max_literal_exponent`` and ``max_magnitude`` before anything is converted (``1e999999999``
+    would otherwise be built exactly).
+    """
+    mant, _, exp = text.lower().partition("e")
+    digits = mant.replace(".", "").lstrip("0") or "0"
+    if len(digits) > limit("max_literal_digits"):
+        raise exceeded(
+            source, field, f"number literal with {len(digits)} digits", "max_literal_digits"
+        )
+    if exp:
+        body = exp.lstrip("+-")
+        if not body.isdigit():
+            raise InputError(source, field, f"not a number: {clip(text)!r}")
+        if len(body.lstrip("0")) > 4 or int(body) > limit("max_literal_exponent"):
+            raise exceeded(source, field, f"exponent of {clip(text, 40)!r}", "max_literal_exponent")
+    value = sp.Rational(text)
+    _check_number(value, source, field, clip(text, 40))
+    return value
+
+
+def _check_number(value: sp.Expr, source: str, field: str, shown: str) -> None:
+    """A constant (sub)expression: finite, real, within max_magnitude and max_number_bits."""
+    if value in _NOT_FINITE or value.has(*_NOT_FINITE):
+        raise InputError(source, field, f"{shown} is not finite (division by zero?)")
+    if value.is_Rational:
+        bits = max(int(value.p).bit_length(), int(value.q).bit_length())
+        if bits > limit("max_number_bits"):
+            raise exceeded(source, field, f"{shown}: exact number too large", "max_number_bits")
+        if abs(value.p) > int(limit("max_magnitude")) * value.q:
+            raise exceeded(source, field, f"{shown} is too large in magnitude", "max_magnitude")
+        return
+    try:
+        v = complex(value.evalf(15))
+    except (TypeError, ValueError, OverflowError, ArithmeticError):
+        raise InputError(source, field, f"{shown} does not evaluate to a number") from None
+    if not (math.isfinite(v.real) and math.isfinite(v.imag)):
+        raise InputError(source, field, f"{shown} is not finite")
+    if v.imag != 0 and abs(v.imag) > 1e-30 * max(1.0, abs(v.real)):
+        raise InputError(source, field, f"{shown} is not real (it is complex)")
+    if abs(v.real) > limit("max_magnitude"):
+        raise exceeded(source, field, f"{shown} is too large in magnitude", "max_magnitude")
+
+
+def _check_coefficients(e: sp.Expr, source: str, field: str, shown: str) -> None:
+    """Every exact number inside ``e`` (coefficients of a symbolic expression) within limits."""
+    for r in e.atoms(sp.Rational):
+        _check_number(r, source, field, f"a number in {shown}")
+    for p in e.atoms(sp.Pow):
+        ex = p.exp
+        if ex.is_Number and abs(ex) > MAX_EXPONENT:
+            raise exceeded(source, field, f"exponent {ex} in {shown}", "max_exponent")
 
 
 class _Parser:
+    """Recursive descent with an explicit depth bound (``max_expr_depth``): every level of
+    nesting (parentheses, function calls, signs, powers) passes through :meth:`unary`."""
+
     def __init__(self, text, symbols, source, field):
         self.text, self.symbols, self.source, self.field = text, symbols, source, field
         self.toks = _tokenize(text, source, field)
         self.i = 0
+        self.depth = 0
+        self.max_depth = int(limit("max_expr_depth"))
 
     def fail(self, problem: str):
-        raise InputError(self.source, self.field, f"{problem} in expression {self.text!r}")
+        raise InputError(self.source, self.field, f"{problem} in expression {clip(self.text)!r}")
+
+    def check(self, e: sp.Expr, what: str) -> sp.Expr:
+        """``e`` just built: a constant must be finite, real and not too large."""
+        if e.is_number:
+            _check_number(e, self.source, self.field, what)
+        return e
 
     def peek(self) -> _Tok | None:
         return self.toks[self.i] if self.i < len(self.toks) else None
@@ -95,31 +163,56 @@ class _Parser:
         e = self.sum()
         if self.peek() is not None:
             self.fail(f"unexpected {self.peek().text!r}")
+        if e.has(*_NOT_FINITE):
+            self.fail("not finite (division by zero?)")
+        if e.has(sp.I):
+            self.fail("not real (it is complex)")
+        _check_coefficients(e, self.source, self.field, f"expression {clip(self.text)!r}")
         return e
 
     def sum(self):
-        e = self.product()
+        # Terms are collected and added once: adding one at a time re-flattens the sum each
+        # time, which is quadratic in the number of terms.
+        terms = [self.product()]
         while (t := self.peek()) is not None and t.text in "+-" and t.kind == "op":
             self.take()
             rhs = self.product()
-            e = e + rhs if t.text == "+" else e - rhs
-        return e
+            terms.append(rhs if t.text == "+" else -rhs)
+        return terms[0] if len(terms) == 1 else self.check(sp.Add(*terms), "a sum")
 
     def product(self):
-        e = self.unary()
+        factors = [self.unary()]
         while (t := self.peek()) is not None and t.text in ("*", "/"):
             self.take()
             rhs = self.unary()
-            e = e * rhs if t.text == "*" else e / rhs
+            if t.text == "/" and rhs.is_zero:
+                self.fail("division by zero")
+            factors.append(rhs if t.text == "*" else sp.Pow(rhs, -1))
+        if len(factors) == 1:
+            return factors[0]
+        e = self.check(sp.Mul(*factors), "a product")
+        if not e.is_number:
+            _check_coefficients(e, self.source, self.field, "a product")
         return e
 
     def unary(self):
-        t = self.peek()
-        if t is not None and t.text in ("+", "-"):
-            self.take()
-            e = self.unary()
-            return -e if t.text == "-" else e
-        return self.power()
+        self.depth += 1
+        if self.depth > self.max_depth:
+            raise exceeded(
+                self.source,
+                self.field,
+                f"expression nested too deeply: {clip(self.text, 40)!r}",
+                "max_expr_depth",
+            )
+        try:
+            t = self.peek()
+            if t is not None and t.text in ("+", "-"):
+                self.take()
+                e = self.unary()
+                return -e if t.text == "-" else e
+            return self.power()
+        finally:
+            self.depth -= 1
 
     def power(self):
         base = self.atom()
@@ -127,16 +220,41 @@ class _Parser:
         if t is not None and t.text in ("**", "^"):
             self.take()
             exponent = self.unary()  # right-associative, binds tighter than a unary minus before it
-            if exponent.is_number and abs(exponent) > MAX_EXPONENT:
-                # sympy would evaluate e.g. 10**10**10 exactly and never return
-                self.fail(f"exponent {exponent} exceeds {MAX_EXPONENT}")
-            return base**exponent
+            if exponent.is_number:
+                _check_number(exponent, self.source, self.field, "an exponent")
+                if abs(exponent) > MAX_EXPONENT:
+                    # sympy would evaluate e.g. 10**10**10 exactly and never return
+                    raise exceeded(self.source, self.field, f"exponent {exponent}", "max_exponent")
+                if base.is_number:
+                    self._check_power_size(base, exponent)
+                if base.is_zero and exponent.is_negative:
+                    self.fail("division by zero")
+            e = self.check(base**exponent, "a power")
+            if not e.is_number:
+                _check_coefficients(e, self.source, self.field, "a power")
+            return e
         return base
+
+    def _check_power_size(self, base: sp.Expr, exponent: sp.Expr) -> None:
+        """Bound log10|base^exponent| before sympy computes it: ((2^64)^64)^64 never runs."""
+        b = abs(complex(base.evalf(15)))
+        if b == 0:
+            return
+        size = abs(float(exponent) * math.log10(b))
+        if size > limit("max_literal_exponent"):
+            raise exceeded(
+                self.source,
+                self.field,
+                f"a power of about 10^{size:.0f}"
+                if math.log10(b) * float(exponent) > 0
+                else f"a power of about 10^-{size:.0f}",
+                "max_literal_exponent",
+            )
 
     def atom(self):
         t = self.take()
         if t.kind == "num":
-            return number(t.text)
+            return number(t.text, self.source, self.field)
         if t.kind == "name":
             nxt = self.peek()
             if nxt is not None and nxt.text == "(":
@@ -153,7 +271,10 @@ class _Parser:
                     self.fail(f"{t.text} takes {arity} argument(s)")
                 if arity is None and len(args) < 2:
                     self.fail(f"{t.text} takes at least 2 arguments")
-                return fn(*args)
+                if t.text == "exp" and args[0].is_number:
+                    # exp(1000) is a symbol to sympy but overflows every float evaluation
+                    _check_number(sp.exp(args[0]), self.source, self.field, f"{t.text}(...)")
+                return self.check(fn(*args), f"{t.text}(...)")
             if t.text in self.symbols:
                 return self.symbols[t.text]
             if t.text in CONSTANTS:
@@ -193,11 +314,17 @@ def parse_expr(value: object, symbols: Mapping[str, sp.Expr], source: str, field
     if isinstance(value, bool):
         raise InputError(source, field, "expected an expression or number, got a boolean")
     if isinstance(value, int):
+        if abs(value) > limit("max_magnitude"):
+            raise exceeded(source, field, "number too large", "max_magnitude")
         return sp.Integer(value)
     if isinstance(value, float):
-        return number(repr(value))
+        if not math.isfinite(value):
+            raise InputError(source, field, f"must be finite, got {value}")
+        return number(repr(value), source, field)
     if not isinstance(value, str):
         raise InputError(
             source, field, f"expected an expression or number, got {type(value).__name__}"
         )
+    if len(value) > limit("max_expr_chars"):
+        raise exceeded(source, field, f"expression has {len(value)} characters", "max_expr_chars")
     return _Parser(value, symbols, source, field).parse()

@@ -13,36 +13,59 @@ from pathlib import Path
 from typing import Any
 
 from fpc_verify.errors import InputError
+from fpc_verify.limits import clip, exceeded, limit
+from fpc_verify.model.files import (
+    check_bracket_depth,
+    check_digit_runs,
+    check_nesting,
+    read_text_limited,
+)
 
 _MISSING = object()
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML file; a missing or malformed file is an :class:`InputError`."""
-    p = Path(path)
+    """Parse a TOML file; a missing, oversized, non-regular or malformed file is an InputError.
+
+    Limits (``docs/file-format.md``): ``max_toml_bytes``, ``max_literal_digits`` (checked on the
+    text, before ``tomllib`` converts a literal) and ``max_nesting``.
+    """
+    src = str(path)
+    text = read_text_limited(path, "max_toml_bytes")
+    return _loads(text, src, "")
+
+
+def _loads(text: str, source: str, field: str) -> dict[str, Any]:
+    check_digit_runs(text, source)
+    check_bracket_depth(text, source, field)
     try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(str(path), "", "no such file") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise InputError(str(path), "", f"cannot read: {exc.__class__.__name__}") from None
-    try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(str(path), "", f"malformed TOML: {exc}") from None
+        raise InputError(source, field, f"malformed TOML: {clip(str(exc), 120)}") from None
+    except (ValueError, RecursionError, OverflowError) as exc:  # a literal tomllib cannot convert
+        raise InputError(source, field, f"malformed TOML: {clip(str(exc), 120)}") from None
+    check_nesting(data, source, field)
+    return data
 
 
 def parse_value(text: str, source: str, field: str) -> Any:
     """A TOML value written on the command line (``[0.1, 0.1]``, ``2.5``, ``"deg"``).
 
     A bare word that is not valid TOML is taken as a string, so ``--set env.type=plane`` works.
+    The same limits as for a file apply (``max_option_chars``, digits, nesting).
     """
+    if len(text) > limit("max_option_chars"):
+        raise exceeded(source, field, f"value has {len(text)} characters", "max_option_chars")
+    if "\n" in text or "\r" in text:
+        raise InputError(source, field, f"not a TOML value: {clip(text)!r}")
     try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
+        return _loads(f"v = {text}", source, field)["v"]
+    except InputError as exc:
+        if "limit " in exc.problem:
+            raise
         if text.replace("_", "").replace("-", "").isalnum():
             return text
-        raise InputError(source, field, f"not a TOML value: {text!r}") from None
+        raise InputError(source, field, f"not a TOML value: {clip(text)!r}") from None
 
 
 @dataclass(frozen=True)
@@ -116,11 +139,17 @@ class Table:
 
 
 def check_number(value: Any, source: str, field: str, positive=False, nonneg=False) -> float:
+    """A finite real number within ``max_magnitude`` (ints are checked before ``float()``)."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InputError(source, field, f"expected a number, got {type(value).__name__}")
+    big = limit("max_magnitude")
+    if isinstance(value, int) and abs(value) > big:
+        raise exceeded(source, field, "number too large", "max_magnitude")
     value = float(value)
     if value != value or value in (float("inf"), float("-inf")):
         raise InputError(source, field, "must be finite")
+    if abs(value) > big:
+        raise exceeded(source, field, f"|{value:g}| is too large", "max_magnitude")
     if positive and value <= 0:
         raise InputError(source, field, f"must be positive, got {value:g}")
     if nonneg and value < 0:
