@@ -20,8 +20,10 @@ from pathlib import Path
 from typing import Any
 
 from fpc_verify.errors import InputError
+from fpc_verify.limits import clip, exceeded, limit
+from fpc_verify.model.finite import check_finite_on_box
 from fpc_verify.model.robot import Robot, load_robot
-from fpc_verify.model.tomlio import Table, parse_value, read_toml
+from fpc_verify.model.tomlio import Table, check_number, parse_value, read_toml
 from fpc_verify.model.units import angle_factor, unit_factor
 
 SATURATIONS = ("sigma_h", "sigma_s")
@@ -128,35 +130,68 @@ class Scenario:
         return self.robot.m
 
 
-def _set_override(data: dict, assignment: str) -> None:
+def _set_override(data: dict, assignment: str) -> str:
+    """Apply one ``--set section.key=value``; returns the dotted key."""
+    if len(assignment) > limit("max_option_chars"):
+        raise exceeded(
+            "command line", "--set", f"value has {len(assignment)} characters", "max_option_chars"
+        )
     key, sep, text = assignment.partition("=")
     key = key.strip()
     if not sep or not key:
-        raise InputError("command line", "--set", f"expected section.key=value, got {assignment!r}")
+        raise InputError(
+            "command line", "--set", f"expected section.key=value, got {clip(assignment)!r}"
+        )
     parts = key.split(".")
+    if not all(p.strip() for p in parts) or len(parts) > limit("max_nesting"):
+        raise InputError("command line", "--set", f"not a dotted key: {clip(key)!r}")
+    where = f"--set {clip(key, 60)}"
     node = data
     for p in parts[:-1]:
         node = node.setdefault(p, {})
         if not isinstance(node, dict):
-            raise InputError("command line", f"--set {key}", f"{p!r} is not a table")
-    node[parts[-1]] = parse_value(text.strip(), "command line", f"--set {key}")
+            raise InputError("command line", where, f"{clip(p, 40)!r} is not a table")
+    node[parts[-1]] = parse_value(text.strip(), "command line", where)
+    return key
 
 
 _WS = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\s*$")
 
 
+def _ws_number(text: str, item: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise InputError(
+            "command line", "--workspace", f"not a number: {clip(text, 40)!r} in {clip(item)!r}"
+        ) from None
+    return check_number(v, "command line", "--workspace")
+
+
 def parse_workspace(text: str, joints: list[str]) -> dict[str, Any]:
     """``"q1=20:70,q2=-80:-30"`` (degrees) -> a ``[workspace]`` table."""
+    if len(text) > limit("max_option_chars"):
+        raise exceeded(
+            "command line", "--workspace", f"value has {len(text)} characters", "max_option_chars"
+        )
     box = {}
     for item in text.split(","):
         m = _WS.match(item)
         if not m:
             raise InputError(
-                "command line", "--workspace", f"expected name=lo:hi, got {item.strip()!r}"
+                "command line", "--workspace", f"expected name=lo:hi, got {clip(item.strip())!r}"
             )
-        name, lo, hi = m.group(1), float(m.group(2)), float(m.group(3))
+        name, lo, hi = m.group(1), _ws_number(m.group(2), item), _ws_number(m.group(3), item)
         if name not in joints:
-            raise InputError("command line", "--workspace", f"unknown joint {name!r}")
+            raise InputError("command line", "--workspace", f"unknown joint {clip(name, 40)!r}")
+        if name in box:
+            raise InputError("command line", "--workspace", f"joint {name} given twice")
+        if not lo < hi:
+            raise InputError(
+                "command line",
+                "--workspace",
+                f"{name}: empty range: lower {lo:g} must be below upper {hi:g}",
+            )
         box[name] = [lo, hi]
     missing = [j for j in joints if j not in box]
     if missing:
@@ -164,6 +199,20 @@ def parse_workspace(text: str, joints: list[str]) -> dict[str, Any]:
             "command line", "--workspace", f"no range for joint(s) {', '.join(missing)}"
         )
     return {"unit": "deg", **box}
+
+
+def _from_command_line(
+    exc: InputError, source: str, keys: list[str], workspace: bool
+) -> InputError:
+    """Blame ``--set KEY`` (or ``--workspace``) for an error in a value that came from it."""
+    if exc.source != source:
+        return exc
+    if workspace and (exc.field == "workspace" or exc.field.startswith("workspace.")):
+        return InputError("command line", "--workspace", f"{exc.field}: {exc.problem}")
+    for key in keys:
+        if exc.field == key or exc.field.startswith((key + ".", key + "[")):
+            return InputError("command line", f"--set {clip(exc.field, 60)}", exc.problem)
+    return exc
 
 
 def _diag(tab: Table, name: str, m: int, positive=True, default=None):
@@ -268,8 +317,14 @@ def load_scenario(
     """
     source = str(path)
     data = copy.deepcopy(read_toml(path))
-    for item in overrides:
-        _set_override(data, item)
+    keys = [_set_override(data, item) for item in overrides]
+    try:
+        return _validate(data, source, Path(path), workspace)
+    except InputError as exc:
+        raise _from_command_line(exc, source, keys, workspace is not None) from None
+
+
+def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Scenario:
     top = Table(data, source)
     top.unknown_keys(
         {
@@ -286,7 +341,7 @@ def load_scenario(
     )
     meta = top.table("scenario")
     meta.unknown_keys({"name", "robot", "description"})
-    robot_path = Path(path).parent / meta.string("robot")
+    robot_path = path.parent / meta.string("robot")
     robot = load_robot(robot_path)
     m = robot.m
     joints = [s.name for s in robot.q]
@@ -327,22 +382,36 @@ def load_scenario(
     duration = sim.number("duration", positive=True) * tfac
     substeps = sim.get("substeps", 4)
     if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
-        raise sim.error("substeps", f"must be a positive integer, got {substeps!r}")
+        raise sim.error("substeps", f"must be a positive integer, got {clip(repr(substeps))}")
+    if substeps > limit("max_substeps"):
+        raise exceeded(source, sim.key("substeps"), f"{substeps} substeps", "max_substeps")
+    steps = duration / sample_time
+    if not steps <= limit("max_steps"):  # also catches inf from a tiny sample_time
+        raise exceeded(
+            source,
+            sim.key("duration"),
+            f"duration / sample_time = {steps:.3g} steps",
+            "max_steps",
+        )
 
     sen = top.table("sensors", default={})
     sen.unknown_keys({"encoder_counts_per_rev", "position_noise_rad", "force_noise_N", "seed"})
     counts = sen.get("encoder_counts_per_rev", None)
     if counts is not None:
         counts = sen.number("encoder_counts_per_rev", positive=True)
+        if counts < 1:
+            raise sen.error("encoder_counts_per_rev", f"must be at least 1, got {counts:g}")
     seed = sen.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise sen.error("seed", "must be an integer")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise sen.error("seed", "must be an integer in [0, 2^63)")
     sensors = Sensors(
         counts,
         sen.number("position_noise_rad", 0.0, nonneg=True),
         sen.number("force_noise_N", 0.0, nonneg=True),
         seed,
     )
+    # The model must be finite and real where the tool evaluates it: on the box and at q(0).
+    check_finite_on_box(robot, box, extra=[q0])
 
     return Scenario(
         name=meta.string("name"),

@@ -12,6 +12,7 @@ import re
 import sympy as sp
 
 from fpc_verify.errors import InputError
+from fpc_verify.limits import clip, exceeded, limit
 
 #: base unit -> exact factor to SI
 BASE: dict[str, sp.Expr] = {
@@ -51,7 +52,10 @@ def unit_factor(unit: object, source: str, field: str) -> sp.Expr:
         for name in part.split("*"):
             m = _FACTOR.match(name)
             if not m or m.group(1) not in BASE:
-                raise InputError(source, field, f"unknown unit {unit!r}")
+                raise InputError(source, field, f"unknown unit {clip(unit)!r}")
+            digits = (m.group(2) or "1").lstrip("-")
+            if len(digits) > 3 or int(digits) > limit("max_unit_power"):  # mm^999999999 hangs
+                raise exceeded(source, field, f"unit power in {clip(unit, 40)!r}", "max_unit_power")
             power = int(m.group(2) or 1)
             factor *= BASE[m.group(1)] ** (power if i == 0 else -power)
     return factor

@@ -1,0 +1,117 @@
+"""Is a robot's model finite and real where the tool evaluates it?
+
+An expression can be well formed and still be ``sqrt(q1 - 3)`` (complex for q1 < 3),
+``1/(L1 - 0.35)`` with ``L1 = 0.35`` (division by zero once the parameter is substituted) or
+``exp(1000*q1)`` (overflow). The parser refuses constants of that kind; what depends on q is
+checked here, at the points the tool will use: the corners, the centre and a fixed set of
+points of the scenario's workspace box (and ``q(0)``), or the configuration ``--q`` names.
+Each failure is one :class:`~fpc_verify.errors.InputError` naming the robot file, the field
+and the configuration, e.g. ``dynamics.H: H[0][0] is not finite at q = (0.1, 0.2) rad``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+import sympy as sp
+
+from fpc_verify.errors import InputError
+from fpc_verify.model.robot import Robot
+
+#: random points of the box checked besides its corners and centre (fixed seed: reproducible)
+BOX_POINTS = 64
+_MAX_CORNERS = 256
+
+
+def _fields(robot: Robot) -> list[tuple[str, str, sp.Matrix]]:
+    """(file field, matrix name, matrix) of the model parts read from the file."""
+    base = "dynamics" if robot.form == "explicit" else robot.form
+    kin = "kinematics" if robot.form == "explicit" else robot.form
+    return [
+        (f"{kin}.x", "x", robot.x),
+        (f"{base}.H", "H", robot.H),
+        (f"{base}.g", "g", robot.g),
+        (f"{base}.friction", "F", robot.F),
+    ]
+
+
+def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[float]] = ()):
+    """Corners (up to 256), centre, ``BOX_POINTS`` seeded random points and ``extra``."""
+    lo = np.array([b[0] for b in box], dtype=float)
+    hi = np.array([b[1] for b in box], dtype=float)
+    pts = [(lo + hi) / 2]
+    for k, corner in enumerate(itertools.product(*box)):
+        if k >= _MAX_CORNERS:
+            break
+        pts.append(np.array(corner, dtype=float))
+    rng = np.random.default_rng(20260101)
+    pts.extend(lo + (hi - lo) * rng.random((BOX_POINTS, len(box))))
+    pts.extend(np.asarray(e, dtype=float) for e in extra)
+    return np.array(pts)
+
+
+def check_finite_at(robot: Robot, Q: np.ndarray, unit: str = "rad") -> None:
+    """Every entry of x, H, g, F finite and real at every row of ``Q`` (radians).
+
+    Raises
+    ------
+    InputError
+        The first entry that is not, with the configuration (in ``unit``).
+    """
+    vals = robot.values
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    for field, name, M in _fields(robot):
+        M = M.xreplace(vals)
+        for k, e in enumerate(M):
+            if e.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
+                raise InputError(
+                    robot.source,
+                    field,
+                    f"{_entry(name, M, k)} is not finite once the parameters are substituted",
+                )
+        f = sp.lambdify(list(robot.q), list(M), modules="numpy")
+        with np.errstate(all="ignore"):
+            try:
+                out = f(*Q.T)
+            except (ArithmeticError, ValueError, TypeError, NameError, KeyError):
+                out = None  # e.g. a float overflow inside math, or an unprintable constant
+        if out is None:
+            raise InputError(robot.source, field, f"{name} cannot be evaluated at {_q(Q[0], unit)}")
+        for k, v in enumerate(out):
+            arr = np.broadcast_to(np.asarray(v), (len(Q),))
+            if arr.dtype == object:
+                bad = np.array([not _finite_real(x) for x in arr])
+            else:
+                bad = ~np.isfinite(arr) | (np.abs(np.imag(arr)) > 0)
+            if bad.any():
+                i = int(np.argmax(bad))
+                raise InputError(
+                    robot.source,
+                    field,
+                    f"{_entry(name, M, k)} is not finite (or not real) at {_q(Q[i], unit)}",
+                )
+
+
+def _entry(name: str, M: sp.Matrix, k: int) -> str:
+    r, c = divmod(k, M.shape[1])
+    return f"{name}[{r}][{c}]" if M.shape[1] > 1 else f"{name}[{r}]"
+
+
+def _finite_real(x) -> bool:
+    try:
+        z = complex(x)
+    except (TypeError, ValueError, OverflowError):
+        return False
+    return z.imag == 0 and np.isfinite(z.real)
+
+
+def _q(q: np.ndarray, unit: str) -> str:
+    vals = np.degrees(q) if unit == "deg" else q
+    return "q = (" + ", ".join(f"{v:.6g}" for v in vals) + f") {unit}"
+
+
+def check_finite_on_box(robot: Robot, box, extra: Iterable[Sequence[float]] = ()) -> None:
+    """:func:`check_finite_at` on :func:`box_points` of ``box`` (radians); shown in degrees."""
+    check_finite_at(robot, box_points(box, extra), unit="deg")
