@@ -9,6 +9,8 @@ import numpy as np
 import sympy as sp
 
 from fpc_verify.errors import InputError
+from fpc_verify.limits import clip, exceeded, limit
+from fpc_verify.model.finite import check_finite_at
 from fpc_verify.model.robot import Robot, load_robot
 from fpc_verify.model.symbolic import JointModel, NumericModel, TaskModel
 
@@ -29,17 +31,45 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _vector(text: str, n: int, flag: str) -> np.ndarray:
+    if len(text) > limit("max_option_chars"):
+        raise exceeded(
+            "command line", flag, f"value has {len(text)} characters", "max_option_chars"
+        )
+    parts = text.split(",")
+    if len(parts) != n:
+        raise InputError(
+            "command line", flag, f"wrong shape: expected {n} values, got {len(parts)}"
+        )
     try:
-        vals = [float(v) for v in text.split(",")]
+        vals = [float(v) for v in parts]
     except ValueError:
         raise InputError(
-            "command line", flag, f"expected {n} comma-separated numbers, got {text!r}"
+            "command line", flag, f"expected {n} comma-separated numbers, got {clip(text)!r}"
         ) from None
-    if len(vals) != n:
-        raise InputError("command line", flag, f"wrong shape: expected {n} values, got {len(vals)}")
     if not all(np.isfinite(vals)):
         raise InputError("command line", flag, "values must be finite")
+    if max(abs(v) for v in vals) > limit("max_magnitude"):
+        raise exceeded("command line", flag, "a value is too large", "max_magnitude")
     return np.array(vals)
+
+
+def _check_finite(robot: Robot, values: dict[str, object], q: np.ndarray, deg: bool) -> None:
+    """No NaN/inf in the output: name the entry and the configuration instead (exit 2)."""
+    check_finite_at(robot, q[None], unit="rad")  # the file's own fields first, by name
+    for k, v in values.items():
+        if v is None:
+            continue
+        arr = np.asarray(v, dtype=float)
+        if not np.all(np.isfinite(arr)):
+            idx = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+            where = k + "".join(f"[{i}]" for i in idx)
+            shown = np.degrees(q) if deg else q
+            qs = ", ".join(f"{x:.6g}" for x in shown)
+            raise InputError(
+                robot.source,
+                "model",
+                f"{where} is not finite at q = ({qs}) {'deg' if deg else 'rad'}",
+            )
 
 
 def numeric_model(robot: Robot, q: np.ndarray, qd: np.ndarray) -> dict[str, object]:
@@ -115,7 +145,9 @@ def run(args: argparse.Namespace) -> int:
     qd = np.zeros(robot.n) if args.qd is None else _vector(args.qd, robot.n, "--qd") * factor
     if robot.m != robot.n:
         TaskModel(JointModel(robot))  # raises the clear InputError
-    values = numeric_model(robot, q, qd)
+    with np.errstate(all="ignore"):
+        values = numeric_model(robot, q, qd)
+    _check_finite(robot, values, q, args.deg)
     if args.json:
         print(json.dumps(values))
         return 0

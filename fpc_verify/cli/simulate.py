@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from fpc_verify.errors import InputError
+from fpc_verify.limits import check_count
 from fpc_verify.model.scenario import load_scenario
 from fpc_verify.sim.simulate import (
     CONTROLLERS,
@@ -207,13 +208,17 @@ def _fmt(v, unit=""):
 
 
 def run(args: argparse.Namespace) -> int:
-    sc = load_scenario(args.scenario, args.set)
     out_path = _check_path(args.out, "--out", (".npz", ".csv"))
     plot_path = _check_path(args.plot, "--plot", (".png",))
     if args.no_certify and not args.force:
         raise InputError("command line", "--no-certify", "needs --force")
-    if not args.eps > 0:
-        raise InputError("command line", "--eps", "must be positive")
+    if not (math.isfinite(args.eps) and args.eps > 0):
+        raise InputError(
+            "command line", "--eps", f"must be a positive finite number, got {args.eps}"
+        )
+    if args.certify_samples is not None:
+        check_count(args.certify_samples, "command line", "--certify-samples", "max_samples")
+    sc = load_scenario(args.scenario, args.set)
     check_scenario(sc, args.controller)
     if args.no_certify:
         cert = {"verdict": "not checked", "certified": False, "reasons": ["--no-certify"]}

@@ -212,6 +212,9 @@ def _from_command_line(
     for key in keys:
         if exc.field == key or exc.field.startswith((key + ".", key + "[")):
             return InputError("command line", f"--set {clip(exc.field, 60)}", exc.problem)
+    for key in keys:  # a check on a whole table (e.g. steps = duration / sample_time)
+        if exc.field and key.startswith(exc.field + "."):
+            return InputError("command line", f"--set {clip(key, 60)}", exc.problem)
     return exc
 
 
@@ -389,7 +392,7 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
     if not steps <= limit("max_steps"):  # also catches inf from a tiny sample_time
         raise exceeded(
             source,
-            sim.key("duration"),
+            "simulation",
             f"duration / sample_time = {steps:.3g} steps",
             "max_steps",
         )
