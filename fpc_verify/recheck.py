@@ -168,15 +168,10 @@ def diff(stored, fresh, path: str = "") -> list[str]:
 
 
 def load(path: str | Path) -> dict:
+    from fpc_verify.model.files import read_json_limited  # limits of issue 14
+
     src = str(path)
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise InputError(src, "", f"cannot read: {exc.strerror or exc}") from None
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(src, "", f"malformed JSON: {exc.msg} at line {exc.lineno}") from None
+    doc = read_json_limited(path, "max_certificate_bytes")
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(src, "format", f"not a fpc-verify certificate (expected {FORMAT!r})")
     for key in ("files", "inputs", "constants", "conditions", "scenario_data", "digest"):

@@ -26,13 +26,21 @@ from fpc_verify.errors import InputError
 from fpc_verify.limits import check_count, exceeded, limit
 
 
-def _command_modules():
-    # Every module of this package that defines NAME is a sub-command; helpers (no NAME) are not.
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda i: i.name):
-        if not info.name.startswith("_"):
-            mod = importlib.import_module(f"{__name__}.{info.name}")
-            if hasattr(mod, "NAME"):
-                yield mod
+def _command_modules(argv: Sequence[str] = ()):
+    """Every module of this package that defines NAME is a sub-command; helpers (no NAME) are
+    not. When ``argv`` names a sub-command, only its module is imported (commands import heavy
+    libraries; a bad input to ``model`` should not wait for scipy)."""
+    names = sorted(i.name for i in pkgutil.iter_modules(__path__) if not i.name.startswith("_"))
+    first = next((a for a in argv if not a.startswith("-")), None)
+    if first is not None and first.replace("-", "_") in names:
+        mod = importlib.import_module(f"{__name__}.{first.replace('-', '_')}")
+        if getattr(mod, "NAME", None) == first:
+            yield mod
+            return
+    for name in names:
+        mod = importlib.import_module(f"{__name__}.{name}")
+        if hasattr(mod, "NAME"):
+            yield mod
 
 
 class _Parser(argparse.ArgumentParser):
@@ -208,9 +216,8 @@ def join_negative_values(parser: argparse.ArgumentParser, argv: Sequence[str]) -
     return out
 
 
-def _parse(parser: argparse.ArgumentParser, argv: Sequence[str] | None):
-    argv, debug = _split_debug(sys.argv[1:] if argv is None else argv)
-    return parser.parse_args(join_negative_values(parser, argv)), debug
+def _parse(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
+    return parser.parse_args(join_negative_values(parser, argv))
 
 
 def _main(argv: Sequence[str] | None) -> int:
@@ -226,11 +233,12 @@ def _main(argv: Sequence[str] | None) -> int:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for mod in _command_modules():
+    argv, debug = _split_debug(sys.argv[1:] if argv is None else argv)
+    for mod in _command_modules(argv):
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run)
-    args, debug = _parse(parser, argv)
+    args = _parse(parser, argv)
     return _guarded(args._run, args, debug)
 
 
@@ -241,7 +249,8 @@ def _certify_gains(argv: Sequence[str] | None) -> int:
     parser.add_argument(
         "--debug", action="store_true", help="on an internal error, print the traceback"
     )
-    args, debug = _parse(parser, argv)
+    argv, debug = _split_debug(sys.argv[1:] if argv is None else argv)
+    args = _parse(parser, argv)
     return _guarded(mod.run, args, debug)
 
 
