@@ -23,7 +23,7 @@ from pathlib import Path
 
 from fpc_verify import __version__
 from fpc_verify.errors import InputError
-from fpc_verify.limits import check_count, exceeded, limit
+from fpc_verify.limits import check_count, clip, exceeded, limit
 
 
 def _command_modules(argv: Sequence[str] = ()):
@@ -71,10 +71,22 @@ def _flag(dest: str) -> str:
 
 
 def _check_common(args: argparse.Namespace) -> None:
-    """Limits on options shared by several commands, before any work: counts and floats."""
+    """Options shared by several commands, checked before any work: counts, floats, and the
+    directory of every output file (a run must not compute for minutes and then fail to save).
+    """
     for dest, value in vars(args).items():
         if dest.startswith("_"):
             continue
+        if dest in _OUTPUTS and isinstance(value, str | Path) and str(value):
+            out = Path(value)
+            if out.is_dir():
+                raise InputError("command line", _flag(dest), f"{clip(value)!r} is a directory")
+            if not out.parent.is_dir():
+                raise InputError(
+                    "command line",
+                    _flag(dest),
+                    f"directory {clip(str(out.parent))!r} does not exist",
+                )
         if dest in _COUNTS and value is not None:
             check_count(value, "command line", _flag(dest), _COUNTS[dest])
         if isinstance(value, float) and not math.isfinite(value):

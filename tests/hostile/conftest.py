@@ -98,6 +98,7 @@ class Hostile:
         entry: str = "fpc-verify",
         fresh: bool = False,
         timeout: float = TIMEOUT,
+        interrupt_after: float | None = None,
     ) -> tuple[Result, Path]:
         d = self.case_dir(files)
         argv = [a.replace("{base}", str(self.base)) for a in argv]
@@ -135,6 +136,7 @@ class Hostile:
                 "stderr": str(err),
                 "timeout": timeout,
                 "memory": MEMORY,
+                "interrupt_after": interrupt_after,
             }
             self.server.stdin.write(json.dumps(req) + "\n")
             self.server.stdin.flush()
@@ -157,10 +159,11 @@ class Hostile:
         entry: str = "fpc-verify",
         fresh: bool = False,
         timeout: float = TIMEOUT,
+        interrupt_after: float | None = None,
     ) -> Result:
         """Run one case and assert the contract; returns the result for further checks."""
         before = set((files or {}).keys())
-        res, d = self.run(argv, files, entry, fresh, timeout)
+        res, d = self.run(argv, files, entry, fresh, timeout, interrupt_after)
         shown = f"argv={[a[:80] for a in argv]} rc={res.rc} stderr={res.stderr[-600:]!r}"
         assert not res.timeout, f"no answer within {timeout} s: {shown}"
         expected = (expect,) if isinstance(expect, int) else expect
@@ -176,6 +179,7 @@ class Hostile:
         if res.rc not in (0, 1):
             assert len(res.lines) == 1, f"expected one stderr line: {shown}"
             assert res.lines[0].startswith("error: "), shown
+            assert res.rc != 3 or res.lines[0].startswith("error: internal: "), shown
             assert len(res.lines[0]) < 400, f"error line too long ({len(res.lines[0])}): {shown}"
         for text in (contains,) if isinstance(contains, str) else contains:
             assert text in res.stderr, f"{text!r} not in stderr: {shown}"

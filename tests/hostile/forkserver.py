@@ -9,7 +9,8 @@ imports every sub-command, then reads one JSON request per line on stdin::
 and for each forks a child that sets ``RLIMIT_AS`` to ``memory``, changes to ``cwd``, sends
 fds 0/1/2 to /dev/null and the two files, runs the entry point as the console script would
 and exits with its status. The server answers ``{"rc": N, "elapsed": S, "timeout": bool}``
-(rc -9 after a kill at the time limit). A child is a fresh process with the imports done:
+(rc -9 after a kill at the time limit). ``"interrupt_after": S`` sends SIGINT (Ctrl-C) after S
+seconds. A child is a fresh process with the imports done:
 each case costs milliseconds instead of seconds of imports.
 """
 
@@ -69,11 +70,15 @@ def main() -> None:
         if pid == 0:
             _child(req)
         deadline = t0 + float(req.get("timeout", 60))
+        interrupt = req.get("interrupt_after")
         timed_out = False
         while True:
             done, status = os.waitpid(pid, os.WNOHANG)
             if done:
                 break
+            if interrupt is not None and time.monotonic() > t0 + float(interrupt):
+                os.kill(pid, signal.SIGINT)  # Ctrl-C
+                interrupt = None
             if time.monotonic() > deadline:
                 os.kill(pid, signal.SIGKILL)
                 _, status = os.waitpid(pid, 0)
