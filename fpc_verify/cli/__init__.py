@@ -139,7 +139,7 @@ def _guarded(
     except InputError as exc:
         code = 2
         exc = _reblame(exc, args)
-        sys.stderr.write(_one_line(exc.line()) + "\n")
+        sys.stderr.write(_one_line(exc.line(), 400) + "\n")
     except BrokenPipeError:  # e.g. piped into `head`
         code = 0
         _quiet_stdout()
@@ -229,7 +229,24 @@ def join_negative_values(parser: argparse.ArgumentParser, argv: Sequence[str]) -
 
 
 def _parse(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
+    _check_lengths(argv)
     return parser.parse_args(join_negative_values(parser, argv))
+
+
+def _check_lengths(argv: Sequence[str]) -> None:
+    """No command-line value longer than ``max_option_chars`` (before argparse copies it)."""
+    n = limit("max_option_chars")
+    for i, tok in enumerate(argv):
+        if len(tok) > n:
+            if tok.startswith("--") and "=" in tok:
+                name = tok.split("=", 1)[0]
+            elif i > 0 and argv[i - 1].startswith("-"):
+                name = argv[i - 1]
+            else:
+                name = f"argument {i + 1}"
+            line = exceeded("command line", name, f"{len(tok)} characters", "max_option_chars")
+            sys.stderr.write(line.line() + "\n")
+            raise SystemExit(2)
 
 
 def _main(argv: Sequence[str] | None) -> int:

@@ -10,12 +10,13 @@ is given), 1 otherwise (refuted, or only sampled), 2 on bad input.
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import textwrap
 from dataclasses import replace
 
+from fpc_verify.cli._json import dumps
 from fpc_verify.errors import InputError
+from fpc_verify.limits import clip
 from fpc_verify.model.saturation import GSF, exact_number, from_expression, make_saturation
 from fpc_verify.paper.saturation_check import SaturationReport, check_saturation
 
@@ -49,7 +50,7 @@ def parse_spec(spec: str, M: str | None, L: str | None) -> GSF:
     named = re.match(r"^\s*([A-Za-z_]\w*)\s*:", spec)
     if m is None and named:
         raise InputError(
-            SOURCE, "SPEC", f"unknown built-in {named.group(1)!r}; use sigma_h or sigma_s"
+            SOURCE, "SPEC", f"unknown built-in {clip(named.group(1), 40)!r}; use sigma_h or sigma_s"
         )
     if m is None:
         if M is None:
@@ -62,7 +63,7 @@ def parse_spec(spec: str, M: str | None, L: str | None) -> GSF:
         key = key.strip()
         if not eq or key not in _PARAMS[kind]:
             raise InputError(
-                SOURCE, "SPEC", f"{kind} takes {', '.join(_PARAMS[kind])}=value, got {part!r}"
+                SOURCE, "SPEC", f"{kind} takes {', '.join(_PARAMS[kind])}=value, got {clip(part)!r}"
             )
         if key in params:
             raise InputError(SOURCE, "SPEC", f"parameter {key} given twice")
@@ -87,7 +88,7 @@ def parse_spec(spec: str, M: str | None, L: str | None) -> GSF:
 def _gains(text: str) -> list:
     parts = [p.strip() for p in text.split(",")]
     if not all(parts):
-        raise InputError(SOURCE, "--kd", f"expected comma-separated gains, got {text!r}")
+        raise InputError(SOURCE, "--kd", f"expected comma-separated gains, got {clip(text)!r}")
     return [exact_number(p, SOURCE, f"--kd[{i}]") for i, p in enumerate(parts)]
 
 
@@ -101,7 +102,7 @@ def run(args) -> int:
     report = check_saturation(gsf, L=L, K_D=gains, kappa=kappa)
     code = report.exit_code(with_L=L is not None)
     if args.json:
-        print(json.dumps(report.to_dict() | {"exit_code": code}, indent=2))
+        print(dumps(report.to_dict() | {"exit_code": code}, indent=2))
     else:
         print(render(report, with_L=L is not None))
     return code

@@ -8,6 +8,7 @@ import json
 import numpy as np
 import sympy as sp
 
+from fpc_verify.cli._json import dumps
 from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
 from fpc_verify.model.finite import check_finite_at
@@ -149,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
         values = numeric_model(robot, q, qd)
     _check_finite(robot, values, q, args.deg)
     if args.json:
-        print(json.dumps(values))
+        print(dumps(values))
         return 0
     np.set_printoptions(precision=6, suppress=False)
     for k in KEYS:

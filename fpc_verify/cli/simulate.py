@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from fpc_verify.errors import InputError
-from fpc_verify.limits import check_count
+from fpc_verify.limits import check_count, clip
 from fpc_verify.model.scenario import load_scenario
 from fpc_verify.sim.simulate import (
     CONTROLLERS,
@@ -118,10 +118,10 @@ def _check_path(path: str | None, flag: str, suffixes: tuple[str, ...]) -> Path 
     p = Path(path)
     if p.suffix.lower() not in suffixes:
         raise InputError(
-            "command line", flag, f"expected a {' or '.join(suffixes)} file, got {path!r}"
+            "command line", flag, f"expected a {' or '.join(suffixes)} file, got {clip(path)!r}"
         )
     if not p.parent.is_dir():
-        raise InputError("command line", flag, f"directory {str(p.parent)!r} does not exist")
+        raise InputError("command line", flag, f"directory {clip(str(p.parent))!r} does not exist")
     return p
 
 

@@ -153,7 +153,7 @@ class _Parser:
         if tok is None:
             self.fail("unexpected end")
         if text is not None and tok.text != text:
-            self.fail(f"expected {text!r} but found {tok.text!r}")
+            self.fail(f"expected {text!r} but found {clip(tok.text, 40)!r}")
         self.i += 1
         return tok
 
@@ -162,7 +162,7 @@ class _Parser:
             self.fail("empty expression")
         e = self.sum()
         if self.peek() is not None:
-            self.fail(f"unexpected {self.peek().text!r}")
+            self.fail(f"unexpected {clip(self.peek().text, 40)!r}")
         if e.has(*_NOT_FINITE):
             self.fail("not finite (division by zero?)")
         if e.has(sp.I):
@@ -259,7 +259,7 @@ class _Parser:
             nxt = self.peek()
             if nxt is not None and nxt.text == "(":
                 if t.text not in FUNCTIONS:
-                    self.fail(f"unknown function {t.text!r}")
+                    self.fail(f"unknown function {clip(t.text, 40)!r}")
                 fn, arity = FUNCTIONS[t.text]
                 self.take("(")
                 args = [self.sum()]
@@ -279,12 +279,12 @@ class _Parser:
                 return self.symbols[t.text]
             if t.text in CONSTANTS:
                 return CONSTANTS[t.text]
-            self.fail(f"unknown symbol {t.text!r}")
+            self.fail(f"unknown symbol {clip(t.text, 40)!r}")
         if t.text == "(":
             e = self.sum()
             self.take(")")
             return e
-        self.fail(f"unexpected {t.text!r}")
+        self.fail(f"unexpected {clip(t.text, 40)!r}")
 
 
 def parse_expr(value: object, symbols: Mapping[str, sp.Expr], source: str, field: str) -> sp.Expr:

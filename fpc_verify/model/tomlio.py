@@ -103,7 +103,9 @@ class Table:
         if not isinstance(value, str):
             raise self.error(name, f"expected a string, got {type(value).__name__}")
         if choices is not None and value not in choices:
-            raise self.error(name, f"must be one of {', '.join(map(repr, choices))}, got {value!r}")
+            raise self.error(
+                name, f"must be one of {', '.join(map(repr, choices))}, got {clip(repr(value))}"
+            )
         return value
 
     def number(self, name: str, default: Any = _MISSING, positive=False, nonneg=False) -> float:

@@ -67,5 +67,7 @@ ANGLE_UNITS = {"rad": sp.Integer(1), "deg": sp.pi / 180}
 def angle_factor(unit: object, source: str, field: str) -> sp.Expr:
     """Factor to radians of an angle unit, which must be ``"rad"`` or ``"deg"``."""
     if unit not in ANGLE_UNITS:
-        raise InputError(source, field, f'angle unit must be "rad" or "deg", got {unit!r}')
+        raise InputError(
+            source, field, f'angle unit must be "rad" or "deg", got {clip(repr(unit))}'
+        )
     return ANGLE_UNITS[unit]

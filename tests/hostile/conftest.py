@@ -180,7 +180,7 @@ class Hostile:
             assert len(res.lines) == 1, f"expected one stderr line: {shown}"
             assert res.lines[0].startswith("error: "), shown
             assert res.rc != 3 or res.lines[0].startswith("error: internal: "), shown
-            assert len(res.lines[0]) < 400, f"error line too long ({len(res.lines[0])}): {shown}"
+            assert len(res.lines[0]) <= 400, f"error line too long ({len(res.lines[0])}): {shown}"
         for text in (contains,) if isinstance(contains, str) else contains:
             assert text in res.stderr, f"{text!r} not in stderr: {shown}"
         return res

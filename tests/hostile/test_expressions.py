@@ -102,6 +102,14 @@ FIELDS = [
         "joints.names[0]",
     ),
     ("H-shape", '["rho4"]]', '["rho4", "1", "2"]]', "dynamics.H[1]"),
+    ("form-huge", 'form = "explicit"', 'form = "' + "x" * 500_000 + '"', "robot.form"),
+    (
+        "joint-name-huge",
+        'names = ["q1", "q2"]',
+        'names = ["q-' + "q" * 200_000 + '", "q2"]',
+        "joints.names[0]",
+    ),
+    ("symbol-huge", '"L1*sin(q1) + L2*cos(q2)"', '"L1 + ' + "z" * 9000 + '"', "unknown symbol"),
     ("H-nested", '["rho4"]]', "[" * 40 + '"rho4"' + "]" * 40 + "]", "max_nesting"),
 ]
 
@@ -158,7 +166,9 @@ def test_certify_robot_expression(hostile):
 SATURATION = [
     ("parens-300", ["(" * 300 + "x" + ")" * 300, "--M", "1"], "max_expr_depth"),
     ("sin-400", ["sin(" * 400 + "x" + ")" * 400, "--M", "1"], "max_expr_depth"),
-    ("ten-megabytes", ["x" + "+x" * 5_000_000, "--M", "1"], "max_expr_chars"),
+    ("ten-megabytes", ["x" + "+x" * 5_000_000, "--M", "1"], "max_option_chars"),
+    ("twenty-thousand-chars", ["x" + "+x" * 10_000, "--M", "1"], "max_expr_chars"),
+    ("kd-long", ["sigma_h:M=2", "--kd", "1," * 60_000 + "1"], "command line: --kd"),
     ("power-tower", ["x + ((((((2^64)^64)^64)^64)^64)^64)", "--M", "1"], "SPEC"),
     ("huge-literal", ["x*1e999999999", "--M", "1"], "max_literal_exponent"),
     ("canary", [CANARY, "--M", "1"], "SPEC"),
