@@ -1,6 +1,7 @@
 """One error type for bad input: it always names the file and the field.
 
-The CLIs catch :class:`InputError`, print its one line, and exit with status 2.
+The CLIs catch :class:`InputError`, print its one line, and exit with status 2; any other
+exception is an internal error (exit status 3, see :mod:`fpc_verify.cli`).
 """
 
 from __future__ import annotations
@@ -26,5 +27,6 @@ class InputError(Exception):
         super().__init__(self.line())
 
     def line(self) -> str:
+        """``error: SOURCE: FIELD: PROBLEM`` on one line (newlines in any part become spaces)."""
         where = f"{self.source}: {self.field}" if self.field else self.source
-        return f"error: {where}: {self.problem}"
+        return " ".join(f"error: {where}: {self.problem}".split())

@@ -56,7 +56,6 @@ def _vector(text: str, n: int, flag: str) -> np.ndarray:
 
 def _check_finite(robot: Robot, values: dict[str, object], q: np.ndarray, deg: bool) -> None:
     """No NaN/inf in the output: name the entry and the configuration instead (exit 2)."""
-    check_finite_at(robot, q[None], unit="rad")  # the file's own fields first, by name
     for k, v in values.items():
         if v is None:
             continue
@@ -146,6 +145,7 @@ def run(args: argparse.Namespace) -> int:
     qd = np.zeros(robot.n) if args.qd is None else _vector(args.qd, robot.n, "--qd") * factor
     if robot.m != robot.n:
         TaskModel(JointModel(robot))  # raises the clear InputError
+    check_finite_at(robot, q[None], unit="deg" if args.deg else "rad")  # before compiling
     with np.errstate(all="ignore"):
         values = numeric_model(robot, q, qd)
     _check_finite(robot, values, q, args.deg)

@@ -13,12 +13,15 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy as sp
 
 from fpc_verify.errors import InputError
-from fpc_verify.model.robot import Robot
+
+if TYPE_CHECKING:  # robot.py calls check_substituted: no import cycle at run time
+    from fpc_verify.model.robot import Robot
 
 #: random points of the box checked besides its corners and centre (fixed seed: reproducible)
 BOX_POINTS = 64
@@ -52,6 +55,20 @@ def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[floa
     return np.array(pts)
 
 
+def check_substituted(robot: Robot) -> None:
+    """x, H, g, F finite once the parameters take their values (``1/(L1 - 0.35)`` with
+    ``L1 = 0.35`` is not): checked at load, for every command."""
+    vals = robot.values
+    for field, name, M in _fields(robot):
+        for k, e in enumerate(M):
+            if e.xreplace(vals).has(sp.zoo, sp.nan, sp.oo, -sp.oo):
+                raise InputError(
+                    robot.source,
+                    field,
+                    f"{_entry(name, M, k)} is not finite once the parameters are substituted",
+                )
+
+
 def check_finite_at(robot: Robot, Q: np.ndarray, unit: str = "rad") -> None:
     """Every entry of x, H, g, F finite and real at every row of ``Q`` (radians).
 
@@ -62,15 +79,9 @@ def check_finite_at(robot: Robot, Q: np.ndarray, unit: str = "rad") -> None:
     """
     vals = robot.values
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    check_substituted(robot)
     for field, name, M in _fields(robot):
         M = M.xreplace(vals)
-        for k, e in enumerate(M):
-            if e.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
-                raise InputError(
-                    robot.source,
-                    field,
-                    f"{_entry(name, M, k)} is not finite once the parameters are substituted",
-                )
         f = sp.lambdify(list(robot.q), list(M), modules="numpy")
         with np.errstate(all="ignore"):
             try:

@@ -280,6 +280,9 @@ def load_robot(path: str | Path) -> Robot:
         notes=tuple(notes),
     )
     _validate_numbers(robot)
+    from fpc_verify.model.finite import check_substituted  # issue 14: finite with the values
+
+    check_substituted(robot)
     return robot
 
 

@@ -141,10 +141,14 @@ def test_sqrt_of_negative_on_the_workspace(hostile):
     )
 
 
-def test_parameter_division_by_zero_after_substitution(hostile):
-    files = {"r.toml": robot_h00("rho1 + 1/(L1 - 0.35)"), "s.toml": scenario(robot_path="r.toml")}
+@pytest.mark.parametrize("cmd", ["model", "check-proofs"])
+def test_parameter_division_by_zero_after_substitution(hostile, cmd):
+    """1/(L1 - 0.35) parses, but L1 = 0.35: refused at load, by every command."""
+    argv = ["model", "r.toml"] if cmd == "model" else ["check-proofs", "--robot", "r.toml"]
     hostile.check(
-        ["certify", "s.toml", "--sampled-only"], files, contains=("dynamics.H", "not finite")
+        argv,
+        {"r.toml": robot_h00("rho1 + 1/(L1 - 0.35)")},
+        contains=("r.toml: dynamics.H", "once the parameters are substituted"),
     )
 
 
