@@ -92,17 +92,21 @@ def number(text: str, source: str = "expression", field: str = "") -> sp.Rationa
     return value
 
 
+_MAG = int(limit("max_magnitude"))
+_BITS = int(limit("max_number_bits"))
+
+
 def _check_number(value: sp.Expr, source: str, field: str, shown: str) -> None:
     """A constant (sub)expression: finite, real, within max_magnitude and max_number_bits."""
-    if value in _NOT_FINITE or value.has(*_NOT_FINITE):
-        raise InputError(source, field, f"{shown} is not finite (division by zero?)")
-    if value.is_Rational:
-        bits = max(int(value.p).bit_length(), int(value.q).bit_length())
-        if bits > limit("max_number_bits"):
+    if isinstance(value, sp.Rational):  # the common case, in plain integer arithmetic
+        p, q = int(value.p), int(value.q)
+        if max(p.bit_length(), q.bit_length()) > _BITS:
             raise exceeded(source, field, f"{shown}: exact number too large", "max_number_bits")
-        if abs(value.p) > int(limit("max_magnitude")) * value.q:
+        if abs(p) > _MAG * q:
             raise exceeded(source, field, f"{shown} is too large in magnitude", "max_magnitude")
         return
+    if value in _NOT_FINITE or value.has(*_NOT_FINITE):
+        raise InputError(source, field, f"{shown} is not finite (division by zero?)")
     try:
         v = complex(value.evalf(15))
     except (TypeError, ValueError, OverflowError, ArithmeticError):
