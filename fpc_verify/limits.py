@@ -46,7 +46,7 @@ _ALL = (
     Limit("max_number_bits", 2048, "bits of numerator/denominator of an exact number"),
     Limit("max_unit_power", 12, "abs(power) of a unit factor (mm^3)"),
     Limit("max_option_chars", 100_000, "characters of one command-line value"),
-    Limit("max_samples", 10_000_000, "--samples, --certify-samples"),
+    Limit("max_samples", 1_000_000, "--samples, --certify-samples (10^6 samples: ~0.6 GB, ~1 min)"),
     Limit("max_steps", 1_000_000, "simulation duration / sample_time (sample steps)"),
     Limit("max_substeps", 1_000, "simulation substeps per sample step"),
 )
