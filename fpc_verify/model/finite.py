@@ -30,14 +30,18 @@ _MAX_CORNERS = 256
 
 def _fields(robot: Robot) -> list[tuple[str, str, sp.Matrix]]:
     """(file field, matrix name, matrix) of the model parts read from the file."""
-    base = "dynamics" if robot.form == "explicit" else robot.form
-    kin = "kinematics" if robot.form == "explicit" else robot.form
+    if robot.form != "explicit":  # derived from a DH table (or another description): its table
+        return [(robot.form, name, M) for name, M in zip("xHgF", _parts(robot), strict=True)]
     return [
-        (f"{kin}.x", "x", robot.x),
-        (f"{base}.H", "H", robot.H),
-        (f"{base}.g", "g", robot.g),
-        (f"{base}.friction", "F", robot.F),
+        ("kinematics.x", "x", robot.x),
+        ("dynamics.H", "H", robot.H),
+        ("dynamics.g", "g", robot.g),
+        ("dynamics.friction", "F", robot.F),
     ]
+
+
+def _parts(robot: Robot) -> tuple[sp.Matrix, ...]:
+    return robot.x, robot.H, robot.g, robot.F
 
 
 def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[float]] = ()):
