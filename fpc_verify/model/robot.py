@@ -4,8 +4,12 @@ Two forms give the same internal model (see ``docs/file-format.md``):
 
 * ``form = "explicit"``: x(q), the upper triangle of H(q), g(q) or a potential U(q), diagonal
   viscous friction F and torque limits T, written as expressions;
-* ``form = "dh"``: a standard Denavit-Hartenberg table with each link's mass, centre of mass and
-  inertia tensor; H and g are derived here (:mod:`fpc_verify.model.dh`).
+* ``form = "dh"``: a standard or modified Denavit-Hartenberg table with each link's mass, centre of
+  mass, inertia tensor and motor; H and g are derived (:mod:`fpc_verify.model.dh`);
+* ``form = "urdf"``: a chain ``base_link`` -> ``tip_link`` of a URDF file
+  (:mod:`fpc_verify.model.urdf`), derived the same way (:mod:`fpc_verify.model.chain`).
+
+Joint variables are SI: radians for revolute, metres for prismatic joints.
 
 Every expression goes through the whitelist parser :func:`fpc_verify.model.expr.parse_expr`.
 Parameters
@@ -54,6 +58,11 @@ class Robot:
         Torque limits T_i of Assumption 1, in N m (exact rationals).
     C_given
         A Coriolis matrix copied from a source, if the file has one: compared, never used.
+    joint_types
+        ``"revolute"`` or ``"prismatic"`` per joint (empty: all revolute).
+    pitch_cos2
+        With a ZYX ``pitch`` task coordinate: cos(pitch)^2 as a function of q, zero at the
+        representation singularity (pitch = +/-90 deg), which is refused like det J = 0.
     """
 
     name: str
@@ -70,10 +79,17 @@ class Robot:
     C_given: sp.Matrix | None = None
     task_names: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default=())
+    joint_types: tuple[str, ...] = ()
+    pitch_cos2: sp.Expr | None = None
 
     @property
     def n(self) -> int:
         return len(self.q)
+
+    @property
+    def types(self) -> tuple[str, ...]:
+        """Joint types, one per joint: ``"revolute"`` (q in rad) or ``"prismatic"`` (q in m)."""
+        return self.joint_types or ("revolute",) * self.n
 
     @property
     def m(self) -> int:
@@ -97,6 +113,7 @@ class Robot:
             F=sub(self.F),
             C_given=sub(self.C_given),
             T=tuple(sp.sympify(t).xreplace(vals) for t in self.T),
+            pitch_cos2=None if self.pitch_cos2 is None else self.pitch_cos2.xreplace(vals),
         )
 
 
@@ -176,12 +193,21 @@ def _square(tab: Table, key: str, n: int, symbols, symmetric: bool) -> sp.Matrix
     return M
 
 
-def _limits(tab: Table, n: int) -> tuple[sp.Expr, ...]:
+def _limits(tab: Table, n: int, types=None) -> tuple[sp.Expr, ...]:
+    """Torque (N m) or, for a prismatic joint, force (N) limits; ``unit`` one or one per joint."""
     lim = tab.table("torque_limits")
     lim.unknown_keys({"values", "unit"})
-    factor = unit_factor(lim.get("unit", None), tab.source, lim.key("unit"))
+    unit = lim.get("unit", None)
+    if isinstance(unit, list):
+        if len(unit) != n:
+            raise lim.error("unit", f"wrong shape: expected {n} units, got {len(unit)}")
+        factors = [unit_factor(u, tab.source, f"{lim.key('unit')}[{i}]") for i, u in enumerate(unit)]
+    else:
+        if types is not None and "prismatic" in types and "revolute" in types:
+            raise lim.error("unit", 'mixed joints: give one unit per joint, e.g. ["N*m", "N"]')
+        factors = [unit_factor(unit, tab.source, lim.key("unit"))] * n
     vals = lim.numbers("values", n, positive=True)
-    return tuple(sp.Rational(repr(v)) * factor for v in vals)
+    return tuple(sp.Rational(repr(v)) * f for v, f in zip(vals, factors, strict=True))
 
 
 def _friction(tab: Table, n: int, symbols) -> sp.Matrix:
@@ -197,7 +223,7 @@ def load_robot(path: str | Path) -> Robot:
     Parameters
     ----------
     path
-        A ``.toml`` robot file in the explicit or DH form.
+        A ``.toml`` robot file in the explicit, DH or URDF form.
 
     Returns
     -------
@@ -210,25 +236,38 @@ def load_robot(path: str | Path) -> Robot:
     """
     source = str(path)
     top = Table(read_toml(path), source)
-    top.unknown_keys({"robot", "joints", "parameters", "kinematics", "dynamics", "dh", "notes"})
+    top.unknown_keys(
+        {"robot", "joints", "parameters", "kinematics", "dynamics", "dh", "urdf", "notes"}
+    )
     meta = top.table("robot")
     meta.unknown_keys({"name", "form", "description"})
-    form = meta.string("form", choices=("explicit", "dh"))
-    joints = top.table("joints")
-    joints.unknown_keys({"names", "types"})
-    names = _name_list(joints, "names")
-    types = joints.list("types", len(names), default=["revolute"] * len(names))
-    for i, t in enumerate(types):
-        if t not in ("revolute", "prismatic"):
-            raise InputError(source, f"joints.types[{i}]", f"unknown joint type {t!r}")
+    form = meta.string("form", choices=("explicit", "dh", "urdf"))
+    notes = top.get("notes", [])
+    if not isinstance(notes, list) or not all(isinstance(s, str) for s in notes):
+        raise top.error("notes", "expected a list of strings")
+    if form == "urdf":
+        from fpc_verify.model.urdf import urdf_joints
+
+        if top.has("joints"):
+            raise top.error("joints", "not used in the URDF form: joints come from the URDF chain")
+        urdf_tab = top.table("urdf")
+        chain = urdf_joints(urdf_tab, Path(path).parent)
+        names, types = chain.names, chain.types
+    else:
+        joints = top.table("joints")
+        joints.unknown_keys({"names", "types"})
+        names = _name_list(joints, "names")
+        types = joints.list("types", len(names), default=["revolute"] * len(names))
+        for i, t in enumerate(types):
+            if t not in ("revolute", "prismatic"):
+                raise InputError(source, f"joints.types[{i}]", f"unknown joint type {t!r}")
     q = tuple(sp.Symbol(nm, real=True) for nm in names)
     qd = tuple(sp.Symbol(velocity_name(nm), real=True) for nm in names)
     params = _parameters(top, set(names) | {velocity_name(nm) for nm in names})
     symbols = {p.symbol.name: p.symbol for p in params} | {s.name: s for s in q}
-    notes = top.get("notes", [])
-    if not isinstance(notes, list) or not all(isinstance(s, str) for s in notes):
-        raise top.error("notes", "expected a list of strings")
+    values = {p.symbol: p.value for p in params}
     n = len(q)
+    C_given, pitch_cos2 = None, None
 
     if form == "explicit":
         kin = top.table("kinematics")
@@ -248,20 +287,24 @@ def load_robot(path: str | Path) -> Robot:
             U = parse_expr(dyn.get("U"), symbols, source, dyn.key("U"))
             g = sp.Matrix([sp.diff(U, qi) for qi in q])
         F = _friction(dyn, n, symbols)
-        T = _limits(dyn, n)
-        C_given = None
+        T = _limits(dyn, n, types)
         if dyn.has("C"):
             C_given = _square(dyn, "C", n, symbols | {s.name: s for s in qd}, symmetric=False)
     else:
-        from fpc_verify.model.dh import (
-            dh_model,  # a separate module: it does the kinematics and Lagrange sums
-        )
+        if form == "dh":
+            from fpc_verify.model.dh import dh_model
 
-        dyn_tab = top.table("dh")
-        x, H, g, F, T, task_names = dh_model(
-            dyn_tab, q, types, symbols, {p.symbol: p.value for p in params}
-        )
-        C_given = None
+            x, H, g, F, T, task_names, R_tip = dh_model(
+                top.table("dh"), q, types, symbols, values
+            )
+        else:
+            from fpc_verify.model.urdf import urdf_model
+
+            x, H, g, F, T, task_names, R_tip = urdf_model(urdf_tab, chain, q, symbols, values)
+        if "pitch" in task_names:
+            from fpc_verify.model.chain import pitch_cosine_squared
+
+            pitch_cos2 = pitch_cosine_squared(R_tip)
 
     robot = Robot(
         name=meta.string("name"),
@@ -278,6 +321,8 @@ def load_robot(path: str | Path) -> Robot:
         C_given=C_given,
         task_names=tuple(task_names),
         notes=tuple(notes),
+        joint_types=tuple(types),
+        pitch_cos2=pitch_cos2,
     )
     _validate_numbers(robot)
     return robot
@@ -289,7 +334,7 @@ def _validate_numbers(robot: Robot) -> None:
     for i in range(robot.n):
         f = robot.F[i, i].subs(vals)
         if f.is_number and f < 0:
-            key = "dynamics.friction" if robot.form == "explicit" else "dh.friction"
+            key = {"explicit": "dynamics", "dh": "dh", "urdf": "urdf"}[robot.form] + ".friction"
             raise InputError(
                 robot.source, f"{key}[{i}]", f"friction must not be negative, got {float(f):g}"
             )

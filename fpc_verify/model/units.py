@@ -65,3 +65,35 @@ def angle_factor(unit: object, source: str, field: str) -> sp.Expr:
     if unit not in ANGLE_UNITS:
         raise InputError(source, field, f'angle unit must be "rad" or "deg", got {unit!r}')
     return ANGLE_UNITS[unit]
+
+
+LENGTH_UNITS = {"m": sp.Integer(1), "mm": sp.Rational(1, 1000), "cm": sp.Rational(1, 100)}
+
+
+def joint_factors(
+    unit: object, types: tuple[str, ...] | list[str], names: list[str], source: str, field: str
+) -> list[sp.Expr]:
+    """Per-joint factors to SI (rad for revolute, m for prismatic joints) of joint values.
+
+    ``unit`` is one unit for every joint (``"deg"``) or a list with one unit per joint
+    (``["deg", "deg", "mm"]``). A revolute joint takes ``rad`` or ``deg``, a prismatic joint
+    ``m``, ``cm`` or ``mm``; an angle unit is never applied to a prismatic joint.
+    """
+    n = len(types)
+    if isinstance(unit, list):
+        if len(unit) != n:
+            raise InputError(source, field, f"wrong shape: expected {n} units, got {len(unit)}")
+        units, keys = unit, [f"{field}[{i}]" for i in range(n)]
+    else:
+        units, keys = [unit] * n, [field] * n
+    out = []
+    for u, key, kind, name in zip(units, keys, types, names, strict=True):
+        table = ANGLE_UNITS if kind == "revolute" else LENGTH_UNITS
+        if u not in table:
+            allowed = "rad or deg" if kind == "revolute" else "m, cm or mm"
+            hint = "" if isinstance(unit, list) else "; give one unit per joint, e.g. [\"deg\", \"mm\"]"
+            raise InputError(
+                source, key, f"{kind} joint {name} needs a unit in {allowed}, got {u!r}{hint}"
+            )
+        out.append(table[u])
+    return out

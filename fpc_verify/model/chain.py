@@ -1,0 +1,218 @@
+"""A serial kinematic chain -> x(q), H(q), g(q) by Lagrange sums; shared by the DH and URDF forms.
+
+Each joint i is ``pre_i * M_i(q_i + offset_i) * post_i`` with fixed homogeneous transforms
+``pre_i``, ``post_i`` and the motion ``M_i``: a rotation about the unit ``axis`` (revolute) or a
+translation along it (prismatic), in the frame reached by ``pre_i``. Frame i is the product of
+the base transform and joints 1..i. A rigid body is fixed to frame i by a transform ``X``; its
+centre of mass ``com`` and inertia tensor about the centre of mass are given in the body frame.
+
+* H(q) = sum_b m_b J_vb^T J_vb + J_wb^T R_b I_b R_b^T J_wb + diag(G_i^2 I_m,i)  (kinetic energy,
+  the last term the rotor inertia reflected through gear ratio G_i),
+* g(q) = dU/dq with U = -sum_b m_b g0 . p_cb                       (potential energy),
+
+with p_cb the world position of body b's centre of mass and J_vb, J_wb its linear and angular
+Jacobians. Everything stays exact (sympy), so two files that describe the same robot in
+different forms give the same model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from fpc_verify.errors import InputError
+
+AXES = {"x": 0, "y": 1, "z": 2}
+ORIENTATION = ("roll", "pitch", "yaw")
+TASK_NAMES = (*AXES, *ORIENTATION)
+
+
+@dataclass(frozen=True)
+class ChainJoint:
+    """One joint: ``pre * motion(q + offset) * post``; ``axis`` a unit vector in ``pre``'s frame."""
+
+    kind: str  # "revolute" or "prismatic"
+    pre: sp.Matrix
+    axis: sp.Matrix
+    post: sp.Matrix
+    offset: sp.Expr = sp.Integer(0)
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body fixed to frame ``frame`` (0-based joint index) by the transform ``X``."""
+
+    frame: int
+    X: sp.Matrix
+    mass: sp.Expr
+    com: sp.Matrix
+    inertia: sp.Matrix
+
+
+def hom(R: sp.Matrix, p: sp.Matrix) -> sp.Matrix:
+    """The 4x4 homogeneous transform of rotation R and translation p."""
+    return sp.Matrix(sp.BlockMatrix([[R, p], [sp.zeros(1, 3), sp.ones(1, 1)]]))
+
+
+def rot_x(t) -> sp.Matrix:
+    return sp.Matrix([[1, 0, 0], [0, sp.cos(t), -sp.sin(t)], [0, sp.sin(t), sp.cos(t)]])
+
+
+def rot_y(t) -> sp.Matrix:
+    return sp.Matrix([[sp.cos(t), 0, sp.sin(t)], [0, 1, 0], [-sp.sin(t), 0, sp.cos(t)]])
+
+
+def rot_z(t) -> sp.Matrix:
+    return sp.Matrix([[sp.cos(t), -sp.sin(t), 0], [sp.sin(t), sp.cos(t), 0], [0, 0, 1]])
+
+
+def rpy_matrix(roll, pitch, yaw) -> sp.Matrix:
+    """URDF's fixed-axis roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    return rot_z(yaw) * rot_y(pitch) * rot_x(roll)
+
+
+def trans(p) -> sp.Matrix:
+    return hom(sp.eye(3), sp.Matrix(p))
+
+
+def rotation_about(axis: sp.Matrix, t) -> sp.Matrix:
+    """Rotation by t about a unit axis (Rodrigues); the plain Rx/Ry/Rz for a coordinate axis."""
+    for k, rot in enumerate((rot_x, rot_y, rot_z)):
+        e = sp.zeros(3, 1)
+        e[k] = 1
+        if axis == e:
+            return rot(t)
+        if axis == -e:
+            return rot(-t)
+    ux, uy, uz = axis
+    K = sp.Matrix([[0, -uz, uy], [uz, 0, -ux], [-uy, ux, 0]])
+    return sp.eye(3) + sp.sin(t) * K + (1 - sp.cos(t)) * K * K
+
+
+def motion(joint: ChainJoint, qi) -> sp.Matrix:
+    t = qi + joint.offset
+    if joint.kind == "revolute":
+        return hom(rotation_about(joint.axis, t), sp.zeros(3, 1))
+    return trans(joint.axis * t)
+
+
+def zyx_angles(R: sp.Matrix) -> dict[str, sp.Expr]:
+    """ZYX (yaw-pitch-roll) angles of R = Rz(yaw) Ry(pitch) Rx(roll), for |pitch| < pi/2.
+
+    At pitch = +/-pi/2 (``R[2, 0] = -/+1``) the representation is singular: roll and yaw are
+    not determined and the task Jacobian is unbounded (see :func:`pitch_cosine_squared`).
+    """
+    return {
+        "roll": sp.atan2(R[2, 1], R[2, 2]),
+        "pitch": sp.atan2(-R[2, 0], sp.sqrt(R[2, 1] ** 2 + R[2, 2] ** 2)),
+        "yaw": sp.atan2(R[1, 0], R[0, 0]),
+    }
+
+
+def _simp(e: sp.Expr) -> sp.Expr:
+    return sp.trigsimp(sp.expand(e))
+
+
+def chain_model(
+    joints: list[ChainJoint],
+    q: tuple[sp.Symbol, ...],
+    bodies: list[Body],
+    g0: sp.Matrix,
+    task: list[str],
+    base: sp.Matrix | None = None,
+    tool: sp.Matrix | None = None,
+    rotor: list[sp.Expr] | None = None,
+):
+    """x(q), H(q), g(q) and the tip's rotation of a serial chain (module docstring).
+
+    Parameters
+    ----------
+    joints, q
+        The joints in order from the base and their variables (SI: rad, m).
+    bodies
+        Rigid bodies, each fixed to one moving frame.
+    g0
+        Gravity acceleration in the world frame.
+    task
+        Task coordinates: ``x``, ``y``, ``z`` of the tool point, ``roll``, ``pitch``, ``yaw``.
+    base, tool
+        World <- frame 0 and last frame -> tool frame (identity by default).
+    rotor
+        Reflected rotor inertias G_i^2 I_m,i added to H's diagonal.
+    """
+    n = len(q)
+    T = sp.eye(4) if base is None else base
+    axes, frames = [], []
+    for joint, qi in zip(joints, q, strict=True):
+        Tj = T * joint.pre
+        axes.append(Tj[:3, :3] * joint.axis)
+        T = Tj * motion(joint, qi) * joint.post
+        frames.append(T)
+    H = sp.zeros(n, n)
+    U = sp.Integer(0)
+    for b in bodies:
+        Tb = frames[b.frame] * b.X
+        R = Tb[:3, :3]
+        p_c = (Tb * sp.Matrix([*b.com, 1]))[:3, 0]
+        Jv = p_c.jacobian(q)
+        Jw = sp.zeros(3, n)
+        for j in range(b.frame + 1):
+            if joints[j].kind == "revolute":
+                Jw[:, j] = axes[j]
+        H += b.mass * Jv.T * Jv + Jw.T * R * b.inertia * R.T * Jw
+        U += -b.mass * (g0.T * p_c)[0, 0]
+    if rotor is not None:
+        H += sp.diag(*rotor)
+    T_tip = T if tool is None else T * tool
+    coords = {a: T_tip[k, 3] for a, k in AXES.items()}
+    if any(a in ORIENTATION for a in task):
+        R_tip = T_tip[:3, :3].applyfunc(_simp)
+        coords |= zyx_angles(R_tip)
+    x = sp.Matrix([_simp(coords[a]) if a in AXES else coords[a] for a in task])
+    H = H.applyfunc(_simp)
+    g = sp.Matrix([_simp(sp.diff(U, qi)) for qi in q])
+    return x, H, g, T_tip[:3, :3]
+
+
+def pitch_cosine_squared(R_tip: sp.Matrix) -> sp.Expr:
+    """cos(pitch)^2 = 1 - R[2, 0]^2: zero exactly at the ZYX representation singularity."""
+    return _simp(1 - R_tip[2, 0] ** 2)
+
+
+def _psd(M: sp.Matrix) -> bool:
+    """Exact positive semidefiniteness of a symmetric 3x3 number matrix: all principal minors."""
+    idx = ((0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2))
+    return all(bool(M.extract(list(s), list(s)).det() >= 0) for s in idx)
+
+
+def check_inertia(mass, inertia: sp.Matrix, values, source: str, mass_key: str, key: str) -> None:
+    """A link's mass and inertia tensor about its centre of mass must be physical.
+
+    mass >= 0; a massless link has zero inertia; the tensor is symmetric, positive semidefinite
+    and its principal moments satisfy the triangle inequality I_1 + I_2 >= I_3. The last holds
+    exactly when tr(I)/2 * E - I (the centre-of-mass second-moment matrix) is also semidefinite,
+    so both are exact principal-minor checks. Values with free symbols are left to later checks.
+    """
+    if sp.expand(inertia - inertia.T) != sp.zeros(3, 3):
+        raise InputError(source, key, "inertia tensor not symmetric")
+    m = sp.sympify(mass).xreplace(values)
+    if m.is_number:
+        if m < 0:
+            raise InputError(source, mass_key, f"negative mass: {float(m):g}")
+    I_v = inertia.xreplace(values)
+    if not all(e.is_number for e in I_v):
+        return
+    if m.is_number and m == 0 and I_v != sp.zeros(3, 3):
+        raise InputError(source, key, "a massless link (mass 0) must have zero inertia")
+    if not _psd(I_v):
+        raise InputError(source, key, "inertia tensor not positive semidefinite")
+    if not _psd(I_v.trace() / 2 * sp.eye(3) - I_v):
+        raise InputError(
+            source, key, "inertia tensor violates the triangle inequality I1 + I2 >= I3"
+        )
+
+
+def check_rotation(R: sp.Matrix, source: str, key: str) -> None:
+    if sp.simplify(R.T * R - sp.eye(3)) != sp.zeros(3, 3) or sp.simplify(R.det() - 1) != 0:
+        raise InputError(source, key, "not a rotation matrix (R^T R = I, det R = 1)")
