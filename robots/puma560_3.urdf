@@ -5,7 +5,8 @@
      file's, moved into these frames (DH frame 1 = L1 Rx(90 deg), frame 2 = L2 Tx(a2) Rx(90 deg),
      frame 3 = L3 T(a3, -d3, 0)). Link 1's mass (0 in the source: it does not act) is 1 kg on the
      joint axis, where it changes neither H nor g; its inertia Ixx = Izz = 0.35/2 (the source gives
-     only the acting moment 0.35) satisfies the triangle inequality. -->
+     only the acting moment 0.35) satisfies the triangle inequality. Link 3's Izz is 0.02, not the
+     source's 0.0125, which violates the triangle inequality (see puma560_3.toml). -->
 <robot name="puma560_3">
   <link name="base_link"/>
   <link name="link1">
@@ -26,7 +27,7 @@
     <inertial>
       <origin xyz="0 -0.16415 0.07"/>
       <mass value="4.8"/>
-      <inertia ixx="0.066" ixy="0" ixz="0" iyy="0.086" iyz="0" izz="0.0125"/>
+      <inertia ixx="0.066" ixy="0" ixz="0" iyy="0.086" iyz="0" izz="0.02"/>
     </inertial>
   </link>
   <link name="wrist"/>

@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import sympy as sp
+from sympy.simplify.fu import TR8
 
 from fpc_verify.errors import InputError
 
@@ -111,7 +112,8 @@ def zyx_angles(R: sp.Matrix) -> dict[str, sp.Expr]:
 
 
 def _simp(e: sp.Expr) -> sp.Expr:
-    return sp.trigsimp(sp.expand(e))
+    """A short canonical form: products of sines and cosines turned into sums (fu's TR8)."""
+    return sp.expand(TR8(sp.expand(e)))
 
 
 def chain_model(
@@ -154,13 +156,15 @@ def chain_model(
     for b in bodies:
         Tb = frames[b.frame] * b.X
         R = Tb[:3, :3]
-        p_c = (Tb * sp.Matrix([*b.com, 1]))[:3, 0]
+        p_c = (Tb * sp.Matrix([*b.com, 1]))[:3, 0].applyfunc(_simp)
         Jv = p_c.jacobian(q)
         Jw = sp.zeros(3, n)
         for j in range(b.frame + 1):
             if joints[j].kind == "revolute":
                 Jw[:, j] = axes[j]
-        H += b.mass * Jv.T * Jv + Jw.T * R * b.inertia * R.T * Jw
+        Rw = (R.T * Jw).applyfunc(_simp)  # body-frame angular-velocity Jacobian
+        # simplified body by body: TR8 on one body's terms is far cheaper than on their sum
+        H += (b.mass * Jv.T * Jv).applyfunc(_simp) + (Rw.T * b.inertia * Rw).applyfunc(_simp)
         U += -b.mass * (g0.T * p_c)[0, 0]
     if rotor is not None:
         H += sp.diag(*rotor)
@@ -170,7 +174,7 @@ def chain_model(
         R_tip = T_tip[:3, :3].applyfunc(_simp)
         coords |= zyx_angles(R_tip)
     x = sp.Matrix([_simp(coords[a]) if a in AXES else coords[a] for a in task])
-    H = H.applyfunc(_simp)
+    H = H.applyfunc(sp.expand)
     g = sp.Matrix([_simp(sp.diff(U, qi)) for qi in q])
     return x, H, g, T_tip[:3, :3]
 
