@@ -21,7 +21,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("robot", help="robot file (TOML)")
     p.add_argument("--q", help="joint positions, comma separated (radians unless --deg)")
     p.add_argument("--qd", help="joint velocities, comma separated (rad/s unless --deg: deg/s)")
-    p.add_argument("--deg", action="store_true", help="--q and --qd are in degrees")
+    p.add_argument(
+        "--deg", action="store_true", help="--q, --qd of revolute joints in degrees (prismatic: m)"
+    )
     p.add_argument("--latex", action="store_true", help="symbolic output as LaTeX")
     p.add_argument(
         "--json", action="store_true", help="one JSON object with the keys " + ",".join(KEYS)
@@ -110,7 +112,8 @@ def run(args: argparse.Namespace) -> int:
         for p in robot.parameters:
             print(f"  {p.symbol} = {sp.sstr(p.value)} [{p.unit}] {p.note}")
         return 0
-    factor = np.pi / 180 if args.deg else 1.0
+    # --deg converts revolute joints only: a prismatic joint's variable is always metres (SI)
+    factor = np.array([np.pi / 180 if args.deg and t == "revolute" else 1.0 for t in robot.types])
     q = _vector(args.q, robot.n, "--q") * factor
     qd = np.zeros(robot.n) if args.qd is None else _vector(args.qd, robot.n, "--qd") * factor
     if robot.m != robot.n:

@@ -63,7 +63,7 @@ def _mat3(tab: Table, key: str, symbols, scale=1) -> sp.Matrix:
 
 
 def read_task(tab: Table) -> list[str]:
-    """The task coordinate names: position ``x``, ``y``, ``z`` and ZYX ``roll``/``pitch``/``yaw``."""
+    """Task coordinate names: ``x``, ``y``, ``z`` (position), ``roll``, ``pitch``, ``yaw`` (ZYX)."""
     task = tab.list("task")
     for i, axis in enumerate(task):
         if axis not in TASK_NAMES:

@@ -201,7 +201,9 @@ def _limits(tab: Table, n: int, types=None) -> tuple[sp.Expr, ...]:
     if isinstance(unit, list):
         if len(unit) != n:
             raise lim.error("unit", f"wrong shape: expected {n} units, got {len(unit)}")
-        factors = [unit_factor(u, tab.source, f"{lim.key('unit')}[{i}]") for i, u in enumerate(unit)]
+        factors = [
+            unit_factor(u, tab.source, f"{lim.key('unit')}[{i}]") for i, u in enumerate(unit)
+        ]
     else:
         if types is not None and "prismatic" in types and "revolute" in types:
             raise lim.error("unit", 'mixed joints: give one unit per joint, e.g. ["N*m", "N"]')
@@ -294,9 +296,7 @@ def load_robot(path: str | Path) -> Robot:
         if form == "dh":
             from fpc_verify.model.dh import dh_model
 
-            x, H, g, F, T, task_names, R_tip = dh_model(
-                top.table("dh"), q, types, symbols, values
-            )
+            x, H, g, F, T, task_names, R_tip = dh_model(top.table("dh"), q, types, symbols, values)
         else:
             from fpc_verify.model.urdf import urdf_model
 

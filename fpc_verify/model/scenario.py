@@ -22,7 +22,7 @@ from typing import Any
 from fpc_verify.errors import InputError
 from fpc_verify.model.robot import Robot, load_robot
 from fpc_verify.model.tomlio import Table, parse_value, read_toml
-from fpc_verify.model.units import angle_factor, unit_factor
+from fpc_verify.model.units import joint_factors, unit_factor
 
 SATURATIONS = ("sigma_h", "sigma_s")
 FORCE_CONVENTIONS = ("sensor", "eq1")
@@ -145,8 +145,8 @@ def _set_override(data: dict, assignment: str) -> None:
 _WS = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\s*$")
 
 
-def parse_workspace(text: str, joints: list[str]) -> dict[str, Any]:
-    """``"q1=20:70,q2=-80:-30"`` (degrees) -> a ``[workspace]`` table."""
+def parse_workspace(text: str, joints: list[str], types=None) -> dict[str, Any]:
+    """``"q1=20:70,q2=-80:-30"`` (degrees; metres for prismatic joints) -> a ``[workspace]``."""
     box = {}
     for item in text.split(","):
         m = _WS.match(item)
@@ -163,7 +163,9 @@ def parse_workspace(text: str, joints: list[str]) -> dict[str, Any]:
         raise InputError(
             "command line", "--workspace", f"no range for joint(s) {', '.join(missing)}"
         )
-    return {"unit": "deg", **box}
+    if types is None or "prismatic" not in types:
+        return {"unit": "deg", **box}
+    return {"unit": ["deg" if t == "revolute" else "m" for t in types], **box}
 
 
 def _diag(tab: Table, name: str, m: int, positive=True, default=None):
@@ -291,7 +293,7 @@ def load_scenario(
     m = robot.m
     joints = [s.name for s in robot.q]
     if workspace is not None:
-        data["workspace"] = parse_workspace(workspace, joints)
+        data["workspace"] = parse_workspace(workspace, joints, robot.types)
         top = Table(data, source)
 
     gains = _gains(top.table("gains"), m)
@@ -307,18 +309,19 @@ def load_scenario(
 
     ini = top.table("initial")
     ini.unknown_keys({"q", "unit"})
-    fac = float(angle_factor(ini.get("unit"), source, ini.key("unit")))
-    q0 = tuple(v * fac for v in ini.numbers("q", robot.n))
+    # per joint: an angle unit for revolute, a length unit for prismatic joints (model/units.py)
+    facs = joint_factors(ini.get("unit"), robot.types, joints, source, ini.key("unit"))
+    q0 = tuple(v * float(f) for v, f in zip(ini.numbers("q", robot.n), facs, strict=True))
 
     ws = top.table("workspace")
     ws.unknown_keys({"unit", *joints})
-    wfac = float(angle_factor(ws.get("unit"), source, ws.key("unit")))
+    wfacs = joint_factors(ws.get("unit"), robot.types, joints, source, ws.key("unit"))
     box = []
-    for j in joints:
+    for j, wf in zip(joints, wfacs, strict=True):
         lo, hi = ws.numbers(j, 2)
         if not lo < hi:
             raise ws.error(j, f"empty range: lower {lo:g} must be below upper {hi:g}")
-        box.append((lo * wfac, hi * wfac))
+        box.append((lo * float(wf), hi * float(wf)))
 
     sim = top.table("simulation")
     sim.unknown_keys({"sample_time", "duration", "substeps", "unit"})

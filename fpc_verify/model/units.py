@@ -90,10 +90,12 @@ def joint_factors(
     for u, key, kind, name in zip(units, keys, types, names, strict=True):
         table = ANGLE_UNITS if kind == "revolute" else LENGTH_UNITS
         if u not in table:
-            allowed = "rad or deg" if kind == "revolute" else "m, cm or mm"
-            hint = "" if isinstance(unit, list) else "; give one unit per joint, e.g. [\"deg\", \"mm\"]"
-            raise InputError(
-                source, key, f"{kind} joint {name} needs a unit in {allowed}, got {u!r}{hint}"
+            allowed = (
+                "an angle unit (rad or deg)"
+                if kind == "revolute"
+                else "a length unit (m, cm or mm)"
             )
+            hint = "" if isinstance(unit, list) else '; give one unit per joint, e.g. ["deg", "mm"]'
+            raise InputError(source, key, f"{kind} joint {name} needs {allowed}, got {u!r}{hint}")
         out.append(table[u])
     return out

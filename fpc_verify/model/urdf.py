@@ -105,7 +105,10 @@ def _load(path: Path, source: str):
     if not path.is_file():
         raise InputError(source, "urdf.file", f"no such file: {path}")
     log = logging.getLogger("yourdfpy")
-    level, log.level = log.level, logging.CRITICAL + 1  # its log lines would break the one-line rule
+    level, log.level = (
+        log.level,
+        logging.CRITICAL + 1,
+    )  # its log lines would break the one-line rule
     try:
         return yourdfpy.URDF.load(
             str(path),
@@ -115,7 +118,9 @@ def _load(path: Path, source: str):
             load_collision_meshes=False,
         )
     except Exception as exc:  # yourdfpy raises whatever its parser hits on malformed XML
-        raise InputError(str(path), "robot", f"cannot read URDF: {exc.__class__.__name__}") from None
+        raise InputError(
+            str(path), "robot", f"cannot read URDF: {exc.__class__.__name__}"
+        ) from None
     finally:
         log.level = level
 
@@ -185,7 +190,9 @@ def urdf_joints(tab: Table, folder: Path) -> Chain:
             origin = X * _origin(j.origin, where, src)
             kind = j.type
             if kind in ("floating", "planar"):
-                raise InputError(src, where, f"{kind} joint not supported (a chain of 1-DOF joints)")
+                raise InputError(
+                    src, where, f"{kind} joint not supported (a chain of 1-DOF joints)"
+                )
             if kind != "fixed" and kind not in MOVABLE:
                 raise InputError(src, where, f"unknown joint type {kind!r}")
             if kind == "fixed":
