@@ -112,8 +112,15 @@ def zyx_angles(R: sp.Matrix) -> dict[str, sp.Expr]:
 
 
 def _simp(e: sp.Expr) -> sp.Expr:
-    """A short canonical form: products of sines and cosines turned into sums (fu's TR8)."""
-    return sp.expand(TR8(sp.expand(e)))
+    """A short form: products of sines and cosines of q turned into sums (fu's TR8).
+
+    sin/cos of constant angles (a URDF's rpy) are held as atoms meanwhile: TR8 on them is slow
+    and gains nothing.
+    """
+    e = sp.expand(e)
+    consts = {a: sp.Dummy() for a in e.atoms(sp.sin, sp.cos) if a.args[0].is_number}
+    e = sp.expand(TR8(e.xreplace(consts)))
+    return e.xreplace({d: a for a, d in consts.items()})
 
 
 def chain_model(

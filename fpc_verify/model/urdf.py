@@ -105,12 +105,15 @@ def _load(path: Path, source: str):
     if not path.is_file():
         raise InputError(source, "urdf.file", f"no such file: {path}")
     log = logging.getLogger("yourdfpy")
-    level, log.level = (
-        log.level,
-        logging.CRITICAL + 1,
-    )  # its log lines would break the one-line rule
+    seen: list[str] = []
+    catch = logging.Handler(logging.ERROR)
+    catch.emit = lambda record: seen.append(record.getMessage())
+    # yourdfpy logs a parse error and then parses in "recover" mode: that is an error here, and
+    # its log lines must not reach stderr (one line per error)
+    propagate, log.propagate = log.propagate, False
+    log.addHandler(catch)
     try:
-        return yourdfpy.URDF.load(
+        urdf = yourdfpy.URDF.load(
             str(path),
             build_scene_graph=False,
             build_collision_scene_graph=False,
@@ -118,11 +121,14 @@ def _load(path: Path, source: str):
             load_collision_meshes=False,
         )
     except Exception as exc:  # yourdfpy raises whatever its parser hits on malformed XML
-        raise InputError(
-            str(path), "robot", f"cannot read URDF: {exc.__class__.__name__}"
-        ) from None
+        problem = f"cannot read URDF: {exc.__class__.__name__}"
+        raise InputError(str(path), "robot", problem) from None
     finally:
-        log.level = level
+        log.removeHandler(catch)
+        log.propagate = propagate
+    if seen:
+        raise InputError(str(path), "robot", f"cannot read URDF: {seen[0].splitlines()[0]}")
+    return urdf
 
 
 def _locked(tab: Table) -> dict[str, sp.Expr]:
