@@ -177,10 +177,11 @@ def dh_model(tab: Table, q, types, symbols, values):
         if lk.has("motor_inertia"):
             I_m = _expr(lk, "motor_inertia", symbols, inertia_u)
             G = _expr(lk, "gear_ratio", symbols)
-            for key, v in (("motor_inertia", I_m), ("gear_ratio", G)):
-                val = v.xreplace(values)
-                if val.is_number and (val < 0 or (key == "gear_ratio" and val == 0)):
-                    raise lk.error(key, f"must be {'positive' if key == 'gear_ratio' else '>= 0'}")
+            I_v, G_v = I_m.xreplace(values), G.xreplace(values)
+            if I_v.is_number and I_v < 0:
+                raise lk.error("motor_inertia", "must not be negative")
+            if G_v.is_number and G_v == 0:
+                raise lk.error("gear_ratio", "must not be zero (its sign is the direction)")
             rotor.append(G**2 * I_m)
         else:
             rotor.append(sp.Integer(0))
