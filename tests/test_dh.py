@@ -290,3 +290,58 @@ def test_cli_deg_leaves_prismatic_in_metres(tmp_path, capsys):
     assert main(["model", str(path), "--q", "90,0.3", "--deg", "--json"]) == 0
     x = json.loads(capsys.readouterr().out)["x"]
     assert x == pytest.approx([0.5, 0.0], abs=1e-15)  # reach 0.2 + 0.3 m at q1 = 90 deg
+
+
+# --- ZYX orientation task coordinates ----------------------------------------------------------
+
+PAN_TILT = """
+[robot]
+name = "pan-tilt"
+form = "dh"
+
+[joints]
+names = ["q1", "q2"]
+
+[dh]
+angle_unit = "deg"
+length_unit = "m"
+gravity = { values = [0, 0, -9.81], unit = "m/s^2" }
+task = ["yaw", "pitch"]
+friction = [0.1, 0.1]
+torque_limits = { values = [10, 10], unit = "N*m" }
+
+[[dh.links]]
+a = 0
+alpha = -90
+d = 0
+theta_offset = 0
+mass = 1
+com = [0, 0, 0]
+inertia = [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01]]
+
+[[dh.links]]
+a = 0.2
+alpha = 0
+d = 0
+theta_offset = 0
+mass = 0.5
+com = [-0.1, 0, 0]
+inertia = [[0.001, 0, 0], [0, 0.002, 0], [0, 0, 0.002]]
+"""
+
+
+def test_orientation_task_and_pitch_singularity(tmp_path):
+    """Tool frame R = Rz(q1) Rx(-90 deg) Rz(q2): R[2,0] = -sin q2, so pitch = q2 on |q2| < 90."""
+    r = load_robot(_write(tmp_path, PAN_TILT, "rp.toml"))
+    assert r.task_names == ("yaw", "pitch") and r.pitch_cos2 is not None
+    f = sp.lambdify(r.q, r.x, "numpy")
+    yaw, pitch = np.asarray(f(0.3, 0.5), float).ravel()
+    assert pitch == pytest.approx(0.5, abs=1e-15)
+    assert sp.simplify(r.pitch_cos2 - sp.cos(r.q[1]) ** 2) == 0
+    ok = SCEN.replace("WSUNIT", '"deg"').replace("UNIT", '"deg"').replace("[0, 100]", "[10, 60]")
+    scen = _write(tmp_path, ok, "s.toml")
+    load_scenario(scen)
+    bad = ok.replace("q2 = [10, 60]", "q2 = [60, 100]")
+    with pytest.raises(InputError, match="pitch = \\+/-90 deg") as info:
+        load_scenario(_write(tmp_path, bad, "s.toml"))
+    assert info.value.field == "workspace"

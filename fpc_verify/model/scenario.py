@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from fpc_verify.errors import InputError
+from fpc_verify.model.chain import refuse_pitch_singularity
 from fpc_verify.model.robot import Robot, load_robot
 from fpc_verify.model.tomlio import Table, parse_value, read_toml
 from fpc_verify.model.units import joint_factors, unit_factor
@@ -322,6 +323,7 @@ def load_scenario(
         if not lo < hi:
             raise ws.error(j, f"empty range: lower {lo:g} must be below upper {hi:g}")
         box.append((lo * float(wf), hi * float(wf)))
+    refuse_pitch_singularity(robot, box, source)  # ZYX task angles: pitch = +/-90 deg (chain.py)
 
     sim = top.table("simulation")
     sim.unknown_keys({"sample_time", "duration", "substeps", "unit"})
