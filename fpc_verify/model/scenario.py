@@ -21,10 +21,11 @@ from typing import Any
 
 from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
+from fpc_verify.model.chain import refuse_pitch_singularity
 from fpc_verify.model.finite import check_finite_on_box
 from fpc_verify.model.robot import Robot, load_robot
 from fpc_verify.model.tomlio import Table, check_number, parse_value, read_toml
-from fpc_verify.model.units import angle_factor, unit_factor
+from fpc_verify.model.units import joint_factors, unit_factor
 
 SATURATIONS = ("sigma_h", "sigma_s")
 FORCE_CONVENTIONS = ("sensor", "eq1")
@@ -168,8 +169,8 @@ def _ws_number(text: str, item: str) -> float:
     return check_number(v, "command line", "--workspace")
 
 
-def parse_workspace(text: str, joints: list[str]) -> dict[str, Any]:
-    """``"q1=20:70,q2=-80:-30"`` (degrees) -> a ``[workspace]`` table."""
+def parse_workspace(text: str, joints: list[str], types=None) -> dict[str, Any]:
+    """``"q1=20:70,q2=-80:-30"`` (degrees; metres for prismatic joints) -> a ``[workspace]``."""
     if len(text) > limit("max_option_chars"):
         raise exceeded(
             "command line", "--workspace", f"value has {len(text)} characters", "max_option_chars"
@@ -198,7 +199,9 @@ def parse_workspace(text: str, joints: list[str]) -> dict[str, Any]:
         raise InputError(
             "command line", "--workspace", f"no range for joint(s) {', '.join(missing)}"
         )
-    return {"unit": "deg", **box}
+    if types is None or "prismatic" not in types:
+        return {"unit": "deg", **box}
+    return {"unit": ["deg" if t == "revolute" else "m" for t in types], **box}
 
 
 def _from_command_line(
@@ -349,7 +352,7 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
     m = robot.m
     joints = [s.name for s in robot.q]
     if workspace is not None:
-        data["workspace"] = parse_workspace(workspace, joints)
+        data["workspace"] = parse_workspace(workspace, joints, robot.types)
         top = Table(data, source)
 
     gains = _gains(top.table("gains"), m)
@@ -365,18 +368,20 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
 
     ini = top.table("initial")
     ini.unknown_keys({"q", "unit"})
-    fac = float(angle_factor(ini.get("unit"), source, ini.key("unit")))
-    q0 = tuple(v * fac for v in ini.numbers("q", robot.n))
+    # per joint: an angle unit for revolute, a length unit for prismatic joints (model/units.py)
+    facs = joint_factors(ini.get("unit"), robot.types, joints, source, ini.key("unit"))
+    q0 = tuple(v * float(f) for v, f in zip(ini.numbers("q", robot.n), facs, strict=True))
 
     ws = top.table("workspace")
     ws.unknown_keys({"unit", *joints})
-    wfac = float(angle_factor(ws.get("unit"), source, ws.key("unit")))
+    wfacs = joint_factors(ws.get("unit"), robot.types, joints, source, ws.key("unit"))
     box = []
-    for j in joints:
+    for j, wf in zip(joints, wfacs, strict=True):
         lo, hi = ws.numbers(j, 2)
         if not lo < hi:
             raise ws.error(j, f"empty range: lower {lo:g} must be below upper {hi:g}")
-        box.append((lo * wfac, hi * wfac))
+        box.append((lo * float(wf), hi * float(wf)))
+    refuse_pitch_singularity(robot, box, source)  # ZYX task angles: pitch = +/-90 deg (chain.py)
 
     sim = top.table("simulation")
     sim.unknown_keys({"sample_time", "duration", "substeps", "unit"})
