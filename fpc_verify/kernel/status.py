@@ -1,25 +1,36 @@
-"""The three words of a verdict, kept apart everywhere in fpc-verify.
+"""The five words of a verdict, kept apart everywhere in fpc-verify.
 
 ``proved``
-    Exact algebra, a symbolic argument, or a rigorous enclosure (ball arithmetic) that covers
-    the whole domain of the claim.
+    Exact algebra, a symbolic argument checked by the machine, or a rigorous enclosure (ball
+    arithmetic) that covers the whole domain of the claim.
+``cited``
+    A named theorem of the literature (e.g. LaSalle's invariance principle) applied to hypotheses
+    that are other steps; it stands only if every one of those steps is ``proved`` or ``cited``.
 ``refuted``
     A concrete counterexample exists and is printed in the evidence.
 ``not refuted``
     Only sampling was done and it found nothing; the evidence says how many samples. A sampled
     estimate is never a proof.
+``error``
+    The check itself failed (it raised); the message is kept. A crash is never a weak success.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 PROVED = "proved"
+CITED = "cited"
 REFUTED = "refuted"
 NOT_REFUTED = "not refuted"
+ERROR = "error"
 
 #: Every allowed status, strongest claim first.
-STATUSES: tuple[str, ...] = (PROVED, REFUTED, NOT_REFUTED)
+STATUSES: tuple[str, ...] = (PROVED, CITED, REFUTED, NOT_REFUTED, ERROR)
+
+#: Statuses a conclusion may rest on.
+ESTABLISHED: tuple[str, ...] = (PROVED, CITED)
 
 
 def check_status(status: str) -> str:
@@ -27,6 +38,24 @@ def check_status(status: str) -> str:
     if status not in STATUSES:
         raise ValueError(f"status must be one of {STATUSES}, got {status!r}")
     return status
+
+
+def established(status: str) -> bool:
+    """True for ``proved`` and ``cited``: what a conclusion may rest on."""
+    return status in ESTABLISHED
+
+
+def weakest(statuses: Iterable[str]) -> str | None:
+    """The status a step inherits from the steps it uses, or None when all are established.
+
+    ``refuted`` beats ``error`` beats ``not refuted``: a counterexample is decisive, a failed
+    check says nothing, and sampling is the weakest claim that is still not a failure.
+    """
+    found = set(statuses)
+    for s in (REFUTED, ERROR, NOT_REFUTED):
+        if s in found:
+            return s
+    return None
 
 
 @dataclass(frozen=True)
@@ -38,7 +67,7 @@ class Claim:
     id
         Stable identifier of the statement, e.g. ``"def1.a"`` or ``"eq8"``.
     status
-        :data:`PROVED`, :data:`REFUTED` or :data:`NOT_REFUTED`.
+        One of :data:`STATUSES`.
     evidence
         The argument, the counterexample, or the sample count, in words a user can check.
     """
@@ -65,14 +94,20 @@ class Claim:
 def conjunction(id: str, claims: list[Claim], what: str) -> Claim:
     """The verdict of "all of ``claims`` hold": refuted if one is, proved if all are.
 
-    ``what`` names the conjunction in the evidence, e.g. ``"sigma is a GSF"``.
+    ``what`` names the conjunction in the evidence, e.g. ``"sigma is a GSF"``. A failed check
+    (``error``) makes the conjunction ``error``; a ``cited`` part makes it ``cited``.
     """
     bad = [c for c in claims if c.status == REFUTED]
     if bad:
         return Claim(id, REFUTED, f"{what} fails: " + "; ".join(f"{c.id} refuted" for c in bad))
+    err = [c for c in claims if c.status == ERROR]
+    if err:
+        return Claim(id, ERROR, f"{what}: check of " + ", ".join(c.id for c in err) + " failed")
     open_ = [c for c in claims if c.status == NOT_REFUTED]
     if open_:
         ids = ", ".join(c.id for c in open_)
         return Claim(id, NOT_REFUTED, f"{what}: {ids} only sampled, not proved")
     ids = ", ".join(c.id for c in claims)
+    if any(c.status == CITED for c in claims):
+        return Claim(id, CITED, f"{what}: {ids} all proved or cited")
     return Claim(id, PROVED, f"{what}: {ids} all proved")

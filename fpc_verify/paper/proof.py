@@ -6,6 +6,11 @@ it assumes, which earlier steps it uses, and a ``check`` callable that decides i
 in the paper that turns out false is ``refuted`` with evidence; a corrected step beside it names
 it in ``corrects`` and replaces it for everything downstream.
 
+A step that applies a theorem of the literature names it in ``cites`` (e.g. "LaSalle's
+invariance principle (Khalil, Thm 4.4)"); its status is ``cited`` only when every step in its
+``uses`` is ``proved`` or ``cited``, else it inherits the weakest of them (refuted, error, not
+refuted). A check that raises is ``error`` with its message, never a weak success.
+
 The proof modules live in :mod:`fpc_verify.paper.proofs` (installed with the package; the top-level
 ``proofs/README.md`` points there). Each module defines ``TITLE``, ``CONCLUSION`` (the ids of its
 final steps) and ``steps() -> list[Step]``.
@@ -14,7 +19,8 @@ Public API
 ----------
 ``run_steps(modules=None) -> list[StepResult]``, ``check_all(robots, scenarios) -> ProofReport``,
 ``ProofReport.to_dict()``, ``ProofReport.corrected_steps()`` (refuted id -> correcting id),
-``ProofReport.refuted_steps()``, ``ProofReport.required_steps()``, ``ProofReport.exit_code()``.
+``ProofReport.refuted_steps()``, ``ProofReport.required_steps()``, ``ProofReport.tally()``,
+``ProofReport.exit_code()``.
 """
 
 from __future__ import annotations
@@ -23,11 +29,20 @@ import importlib
 import pkgutil
 import time
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import sympy as sp
 
-from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, check_status
+from fpc_verify.kernel.status import (
+    CITED,
+    ERROR,
+    NOT_REFUTED,
+    PROVED,
+    REFUTED,
+    check_status,
+    established,
+    weakest,
+)
 
 KINDS = ("identity", "inequality", "definiteness", "implication", "definition", "lemma")
 
@@ -70,6 +85,9 @@ class Step:
         Id of the refuted printed step this one replaces.
     printed
         True when the step is the paper's own claim; False for added or corrected steps.
+    cites
+        For a step that applies a theorem: its name and a reference. Its check returns
+        ``cited`` (or ``refuted`` when a corroborating computation finds a counterexample).
     """
 
     id: str
@@ -82,8 +100,11 @@ class Step:
     uses: tuple[str, ...] = ()
     corrects: str | None = None
     printed: bool = True
+    cites: str | None = None
 
     def __post_init__(self):
+        if self.cites is not None and not self.uses:
+            raise ValueError(f"step {self.id}: a cited theorem needs the steps it is applied to")
         if self.kind not in KINDS:
             raise ValueError(f"step {self.id}: kind must be one of {KINDS}, got {self.kind!r}")
 
@@ -106,19 +127,26 @@ class StepResult:
     printed: bool
     module: str
     seconds: float
+    cites: str | None = None
 
     def to_dict(self) -> dict:
         """The JSON object of ``check-proofs --json`` for one step."""
-        return {
+        out = {
             "id": self.id,
             "equation": self.equation,
             "kind": self.kind,
             "claim": self.claim,
             "status": self.status,
             "evidence": self.evidence,
+            "method": self.method,
             "assumptions": list(self.assumptions),
             "corrects": self.corrects,
+            "uses": list(self.uses),
+            "seconds": round(self.seconds, 4),
         }
+        if self.cites is not None:
+            out["cites"] = self.cites
+        return out
 
 
 @dataclass(frozen=True)
@@ -165,12 +193,16 @@ def _claim_text(step: Step) -> str:
 
 
 def run_step(step: Step, module: str = "") -> StepResult:
-    """Check one step; an exception in a check is a bug, reported as ``not refuted``."""
+    """Check one step; an exception in a check is reported as ``error`` with its message."""
     t0 = time.perf_counter()
     try:
         out = step.check()
+        if out.status == CITED and step.cites is None:
+            raise ValueError("check returned 'cited' but the step cites no theorem")
+        if out.status == PROVED and step.cites is not None:
+            raise ValueError("a step that cites a theorem cannot be 'proved'")
     except Exception as exc:  # noqa: BLE001 - keep going: one broken check must not hide others
-        out = Outcome(NOT_REFUTED, f"check failed to run: {type(exc).__name__}: {exc}", "error")
+        out = Outcome(ERROR, f"check failed: {type(exc).__name__}: {exc}", "error")
     return StepResult(
         id=step.id,
         equation=step.equation,
@@ -186,7 +218,49 @@ def run_step(step: Step, module: str = "") -> StepResult:
         printed=step.printed,
         module=module,
         seconds=time.perf_counter() - t0,
+        cites=step.cites,
     )
+
+
+def settle_citations(results: list[StepResult]) -> list[StepResult]:
+    """A ``cited`` step stands only if every step it uses is proved or cited.
+
+    Otherwise it takes the weakest status among them (refuted > error > not refuted) and its
+    evidence names them. A used id that no step has is an ``error``.
+    """
+    by = {r.id: r for r in results}
+    done: dict[str, StepResult] = {}
+
+    def settle(sid: str, path: tuple[str, ...]) -> StepResult | None:
+        if sid in done:
+            return done[sid]
+        r = by.get(sid)
+        if r is None or r.status != CITED:
+            return r
+        if sid in path:
+            return replace(r, status=ERROR, evidence=f"circular citation: {' -> '.join(path)}")
+        bad, missing = [], []
+        for u in r.uses:
+            ur = settle(u, (*path, sid))
+            if ur is None:
+                missing.append(u)
+            elif not established(ur.status):
+                bad.append((u, ur.status))
+        if missing:
+            new = replace(r, status=ERROR, evidence=f"uses unknown step(s) {', '.join(missing)}")
+        elif bad:
+            why = ", ".join(f"{u} {st}" for u, st in bad)
+            new = replace(
+                r,
+                status=weakest(st for _, st in bad),
+                evidence=f"{r.cites} not applicable: it uses {why}; {r.evidence}",
+            )
+        else:
+            new = r
+        done[sid] = new
+        return new
+
+    return [settle(r.id, ()) or r for r in results]
 
 
 _RESULTS: dict[tuple, tuple[list[StepResult], list[str]]] = {}
@@ -215,6 +289,7 @@ def run_steps(
     dup = {i for i in ids if ids.count(i) > 1}
     if dup:
         raise ValueError(f"duplicate step ids: {sorted(dup)}")
+    results = settle_citations(results)
     _RESULTS[key] = (list(results), list(conclusions))
     return results, conclusions
 
@@ -240,20 +315,21 @@ class ProofReport:
         return {s.corrects: s.id for s in self.steps if s.corrects}
 
     def resolve(self, step_id: str) -> str:
-        """The id actually used for ``step_id``: its correction if it was refuted."""
+        """The id actually used for ``step_id``: its correction if it was not established."""
         seen = set()
         corr = self.corrected_steps()
         st = self.by_id()
-        while step_id in corr and st.get(step_id) and st[step_id].status != PROVED:
+        while step_id in corr and st.get(step_id) and not established(st[step_id].status):
             if step_id in seen:
                 break
             seen.add(step_id)
             step_id = corr[step_id]
         return step_id
 
-    def required_steps(self) -> list[str]:
-        """Ids of every step the final conclusions rest on, after corrections."""
-        st, out, stack = self.by_id(), [], [self.resolve(c) for c in self.conclusions]
+    def required_steps(self, conclusions: Iterable[str] | None = None) -> list[str]:
+        """Ids of every step the final conclusions (or the given ones) rest on, after corrections."""
+        roots = self.conclusions if conclusions is None else list(conclusions)
+        st, out, stack = self.by_id(), [], [self.resolve(c) for c in roots]
         while stack:
             sid = stack.pop()
             if sid in out:
@@ -263,15 +339,44 @@ class ProofReport:
                 stack.extend(self.resolve(u) for u in st[sid].uses)
         return out
 
+    def tally(self, conclusions: Iterable[str] | None = None) -> dict:
+        """How the conclusions (default: all) rest on the steps: counts by status, cited theorems.
+
+        Returns ``{"steps": n, "proved": n, "cited": n, "other": n, "cites": [...]}`` over the
+        steps :meth:`required_steps` names; ``cites`` lists each cited theorem once with the
+        ids of the steps that cite it.
+        """
+        st = self.by_id()
+        used = [st[s] for s in self.required_steps(conclusions) if s in st]
+        cites: dict[str, list[str]] = {}
+        for s in sorted(used, key=lambda s: [r.id for r in self.steps].index(s.id)):
+            if s.cites:
+                cites.setdefault(s.cites, []).append(s.id)
+        return {
+            "steps": len(used),
+            "proved": sum(s.status == PROVED for s in used),
+            "cited": sum(s.status == CITED for s in used),
+            "other": sum(not established(s.status) for s in used),
+            "cites": [{"theorem": k, "steps": v} for k, v in cites.items()],
+        }
+
+    def errors(self) -> list[StepResult]:
+        """Steps whose check failed to run (``error``), wherever they are."""
+        return [s for s in self.steps if s.status == ERROR]
+
     def failures(self) -> list[str]:
         """Why the run does not establish its conclusion (empty when it does)."""
         st, bad = self.by_id(), []
-        for sid in self.required_steps():
+        required = self.required_steps()
+        for sid in required:
             s = st.get(sid)
             if s is None:
                 bad.append(f"{sid}: step missing")
-            elif s.status != PROVED:
+            elif not established(s.status):
                 bad.append(f"{sid} {s.equation}: {s.status}")
+        for s in self.errors():
+            if s.id not in required:
+                bad.append(f"{s.id} {s.equation}: error: {s.evidence}")
         for a in self.assumption_checks:
             if a.required and a.holds is not True:
                 verdict = "fails" if a.holds is False else "undecided"
@@ -280,10 +385,13 @@ class ProofReport:
             for c in checks:
                 if c.required and c.status != PROVED:
                     bad.append(f"{robot}: {c.id} {c.status}")
+                elif c.status == ERROR:
+                    bad.append(f"{robot}: {c.id} error")
         return bad
 
     def exit_code(self) -> int:
-        """0 when every step used by the conclusions is proved (after corrections), else 1."""
+        """0 when every step used by the conclusions is proved or cited (after corrections) and
+        no check failed to run, else 1."""
         return 0 if not self.failures() else 1
 
     def to_dict(self) -> dict:
@@ -292,6 +400,11 @@ class ProofReport:
             "steps": [s.to_dict() for s in self.steps],
             "assumption_checks": [a.to_dict() for a in self.assumption_checks],
             "robot_checks": {k: [c.to_dict() for c in v] for k, v in self.robot_checks.items()},
+            "conclusions": {
+                c: {"uses": self.resolve(c), **self.tally([c])} for c in self.conclusions
+            },
+            "tally": self.tally(),
+            "seconds": round(self.seconds, 3),
         }
 
 
@@ -327,10 +440,9 @@ def check_all(
 
 
 def conclusion_status(report: ProofReport) -> str:
-    """PROVED when :meth:`ProofReport.exit_code` is 0, REFUTED if a required step is refuted."""
-    if not report.failures():
-        return PROVED
+    """PROVED when every step used is proved, CITED when some are cited, else the weakest."""
     st = report.by_id()
-    if any(st[s].status == REFUTED for s in report.required_steps() if s in st):
-        return REFUTED
-    return NOT_REFUTED
+    used = [st[s].status for s in report.required_steps() if s in st]
+    if not report.failures():
+        return CITED if CITED in used else PROVED
+    return weakest(used) or weakest(s.status for s in report.errors()) or NOT_REFUTED

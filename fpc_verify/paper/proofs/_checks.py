@@ -30,7 +30,7 @@ from fpc_verify.kernel.identities import (
     check_identity,
     to_arb,
 )
-from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.kernel.status import CITED, NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.paper.proof import Outcome
 from fpc_verify.paper.proofs._setting import Display, Model
 
@@ -229,6 +229,22 @@ def nonnegative(e: sp.Expr) -> bool:
     return e.is_nonnegative is True
 
 
+def positive(e: sp.Expr) -> bool:
+    """Structural proof that ``e > 0``: built by +, *, / and real powers from positive symbols
+    and positive numbers."""
+    if e.is_number:
+        return bool(e > 0)
+    if e.is_Symbol:
+        return e.is_positive is True
+    if e.is_Add or e.is_Mul:
+        return all(positive(a) for a in e.args)
+    if e.is_Pow:
+        if e.exp.is_Integer and int(e.exp) % 2 == 0 and e.base.is_real and e.base.is_nonzero:
+            return True
+        return positive(e.base) and e.exp.is_real is True
+    return e.is_positive is True
+
+
 def search(
     rel: Callable, ms: Sequence[int] = MS, samples: int = 300, sampler=None, **sample_kw
 ) -> Outcome:
@@ -279,5 +295,30 @@ def explain(check: Callable[[], Outcome], why: str) -> Callable[[], Outcome]:
 
 
 def argument(text: str) -> Callable[[], Outcome]:
-    """A step that applies a cited theorem to hypotheses that are other (checked) steps."""
-    return lambda: Outcome(PROVED, text, "theorem application")
+    """A step that applies a cited theorem to hypotheses that are other (checked) steps.
+
+    The step must name the theorem in ``Step.cites``; the engine
+    (:func:`fpc_verify.paper.proof.settle_citations`) keeps it ``cited`` only when every step in
+    its ``uses`` is proved or cited.
+    """
+    return lambda: Outcome(CITED, text, "cited theorem")
+
+
+#: Theorems the proofs cite (name and a reference), one string each so that outputs list them.
+LYAPUNOV = "Lyapunov's direct method (Khalil, Nonlinear Systems, 3rd ed., Thm 4.1)"
+SYLVESTER = "Sylvester's criterion (Horn & Johnson, Matrix Analysis, 2nd ed., Thm 7.2.5)"
+RAYLEIGH = "Rayleigh-Ritz: w^T Q w >= lambda_min(Q) |w|^2 (Horn & Johnson, Thm 4.2.2)"
+IVT = "intermediate value theorem (Rudin, Principles of Mathematical Analysis, Thm 4.23)"
+CONVEX_MIN = (
+    "a strictly increasing gradient has at most one zero, the unique minimiser of its potential "
+    "(Boyd & Vandenberghe, Convex Optimization, Sect. 3.1.4)"
+)
+LOWER_BOUND = (
+    "a function bounded below by a positive definite (radially unbounded) function and zero at "
+    "the same point is itself so (Khalil, Nonlinear Systems, 3rd ed., Sect. 4.1)"
+)
+SPECTRAL = (
+    "spectral theorem: a symmetric matrix S has ||S|| = max_|v|=1 |v^T S v| (Horn & Johnson, "
+    "Matrix Analysis, 2nd ed., Thm 4.1.5)"
+)
+LOGIC = "chaining of proved implications (modus ponens)"

@@ -15,7 +15,8 @@ from __future__ import annotations
 import sympy as sp
 
 from fpc_verify.paper.proof import Outcome, Step
-from fpc_verify.paper.proofs._checks import argument, explain, identity
+from fpc_verify.kernel.status import NOT_REFUTED
+from fpc_verify.paper.proofs._checks import LOGIC, SYLVESTER, argument, explain, identity, positive
 from fpc_verify.paper.proofs._setting import Common
 
 TITLE = "Appendix B: W_1 positive definite"
@@ -146,13 +147,29 @@ def steps() -> list[Step]:
     def disp(f):
         return lambda: (lambda lhs, op, rhs: sp.Eq(lhs, rhs, evaluate=False))(*f(Common()))
 
-    def cert_step(i, eq, text, claim_fn, cert, why, uses=(), assumes=POS, **kw):
-        def check(cert=cert, why=why):
+    def cert_step(i, eq, text, claim_fn, cert, why, uses=(), assumes=POS, key=None, also=(), **kw):
+        """An "iff" or ">" by an exact factorisation ``lhs == rhs``: ``rhs / key`` (all factors
+        but the one whose sign decides, or all of ``rhs`` when ``key`` is None) and each
+        expression of ``also`` are checked structurally > 0 from the positivity of the symbols."""
+
+        def check(cert=cert, why=why, key=key, also=also):
             out = identity(cert, scalar=True)
             if out.status != "proved":
                 return out
+            c = Common()
+            _, _, rhs = cert(c)
+            rest = rhs if key is None else rhs / key(c)
+            bad = [e for e in (rest, *(a(c) for a in also)) if not positive(sp.sympify(e))]
+            if bad:
+                return Outcome(
+                    NOT_REFUTED,
+                    f"exact identity holds, but factor {sp.sstr(bad[0])} not provably > 0",
+                    "exact certificate (failed)",
+                )
             return Outcome(
-                "proved", f"exact certificate: {why}", "exact certificate + sign of factors"
+                "proved",
+                f"exact certificate: {why} ({sp.sstr(rest)} > 0 checked structurally)",
+                "exact certificate + sign of factors",
             )
 
         return Step(i, eq, "implication", text, claim_fn, check, assumes=assumes, uses=uses, **kw)
@@ -199,6 +216,7 @@ def steps() -> list[Step]:
             lambda: sp.Equivalent(sp.Gt(_d2(c0), 0), sp.Lt(c0.eps, _eps0(c0))),
             f64cert,
             "d2 = mu_M^2 (eps_0 - eps)(eps_0 + eps), other factors > 0",
+            key=lambda c: _eps0(c) - c.eps,
             uses=("B.63",),
         ),
         Step(
@@ -218,6 +236,7 @@ def steps() -> list[Step]:
             lambda: sp.Equivalent(sp.Gt(sp.Symbol("det(A)"), 0), sp.Gt(g66(c0), 0)),
             f66cert,
             "det A = alpha * ((66) lhs - rhs), alpha > 0",
+            key=g66,
             uses=("B.65",),
         ),
         cert_step(
@@ -228,6 +247,7 @@ def steps() -> list[Step]:
             f67cert,
             "(66) lhs - rhs = (beta_F + beta_P) mu_M^2 / (beta_F beta_P) (eps_1 - eps)"
             "(eps_1 + eps)",
+            key=lambda c: _eps1_67(c) - c.eps,
             uses=("B.66",),
         ),
         cert_step(
@@ -249,6 +269,7 @@ def steps() -> list[Step]:
                 "(B.66, B.67); Sylvester (B.syl)"
             ),
             assumes=POS,
+            cites=SYLVESTER,
             uses=("B.syl", "B.64", "B.66", "B.67", "B.67<64"),
         ),
         cert_step(
@@ -261,6 +282,7 @@ def steps() -> list[Step]:
             ),
             f68cert,
             "alpha - (68) rhs = (beta_F + beta_P) mu_M^2 / mu_m (eps_1^2 - eps^2)",
+            key=lambda c: _eps1_67(c) ** 2 - c.eps**2,
             uses=("B.67",),
         ),
         Step(
@@ -295,6 +317,7 @@ def steps() -> list[Step]:
             ),
             f32cert,
             "alpha - eps^2/eps1_(19)^2 = (eps1_(67)^2 - eps^2) / eps1_(19)^2",
+            key=lambda c: _eps1_67(c) ** 2 - c.eps**2,
             corrects="B.eps1",
             printed=False,
         ),
@@ -315,6 +338,7 @@ def steps() -> list[Step]:
                 "(32) with (19) gives (67) (B.eps1c); (67) gives A > 0 (B.A); W_1 = w1^T A w1 / 2"
             ),
             assumes=POS,
+            cites=LOGIC,
             uses=("B.eps1c", "B.A"),
         ),
         cert_step(
@@ -328,6 +352,8 @@ def steps() -> list[Step]:
             ),
             fW1c,
             "det = mu_M^2 (eps_1 - eps)(eps_1 + eps), a11 = alpha/(beta_F + beta_P) > 0",
+            key=lambda c: _eps1_67(c) - c.eps,
+            also=(lambda c: W1c(c)[0, 0],),
             printed=False,
         ),
     ]

@@ -21,15 +21,19 @@ from fractions import Fraction
 import sympy as sp
 
 from fpc_verify.kernel.identities import arb_compile, arb_precision, fmt_ball, to_arb
-from fpc_verify.kernel.status import PROVED, REFUTED
+from fpc_verify.kernel.status import CITED, NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.paper.proof import Outcome, Step
 from fpc_verify.paper.proofs._checks import (
+    IVT,
+    LOWER_BOUND,
+    LYAPUNOV,
     argument,
     both,
     certificate,
     explain,
     identity,
     model,
+    positive,
     show,
     show_all,
 )
@@ -463,6 +467,23 @@ def steps() -> list[Step]:
             uses=("P1.17",),
         ),
         S(
+            "P1.17m",
+            "(17)",
+            "inequality",
+            "phi_j(xbar_j) = sigma_Fj(k_Fj(k_ej xbar_j + c_0j)) + sigma_Pj(k_Pj xbar_j) is "
+            "strictly increasing: d phi_j / d xbar_j is a positive combination of sigma_Fj', "
+            "sigma_Pj' at increasing affine arguments",
+            lambda: sp.Tuple(
+                *(
+                    sp.Eq(sp.Symbol(f"dphi_{j + 1}/dxbar_{j + 1}"), e)
+                    for j, e in enumerate(_phi_slopes(model(2)))
+                )
+            ),
+            _check_phi_increasing,
+            assumes=(KE, GSF_FP, "sigma_Fj, sigma_Pj strictly increasing (SI-GSF)"),
+            printed=False,
+        ),
+        S(
             "P1.17c",
             "(17)",
             "implication",
@@ -471,17 +492,12 @@ def steps() -> list[Step]:
             "strictly increasing "
             "from -(M_Fj + M_Pj) to M_Fj + M_Pj",
             show(f17inv),
-            lambda: _with(
-                identity(f17inv),
-                "fbar - K_e xbar constant along (11)-(12) (exact); phi_j continuous, "
-                "strictly increasing with limits of opposite sign: exactly one root (intermediate "
-                "value "
-                "theorem)",
-            ),
+            _check_unique_equilibrium,
             assumes=(SPRING, KE, GSF_FP),
             corrects="P1.17u",
             printed=False,
-            uses=("P1.11", "P1.12", "P1.17"),
+            uses=("P1.11", "P1.12", "P1.17", "P1.17m"),
+            cites=IVT,
         ),
         S(
             "P1.27",
@@ -556,6 +572,7 @@ def steps() -> list[Step]:
                 "which is not the equilibrium (P1.27e)"
             ),
             assumes=(POS, GSF_FP),
+            cites=LOWER_BOUND,
             uses=("P1.29", "P1.3031", "B.W1"),
         ),
         S(
@@ -588,6 +605,7 @@ def steps() -> list[Step]:
             assumes=(POS, GSF_FP, KE),
             printed=False,
             uses=("P1.29c", "B.W1c", "P1.17c"),
+            cites=LOWER_BOUND,
         ),
         S(
             "P1.final",
@@ -628,6 +646,7 @@ def steps() -> list[Step]:
             ),
             corrects="P1.final",
             printed=False,
+            cites=LYAPUNOV,
             uses=(
                 "P1.11",
                 "P1.12",
@@ -658,3 +677,60 @@ def _with(out: Outcome, text: str) -> Outcome:
     if out.status != PROVED:
         return out
     return Outcome(PROVED, f"{text}; {out.evidence}", out.method + " + argument")
+
+
+def _phi_slopes(c) -> list[sp.Expr]:
+    """d phi_j / d xbar_j of (17) on the manifold fbar = K_e xbar + c_0, by sympy's chain rule."""
+    out = []
+    for j in range(c.m):
+        phi = c.on_manifold(c.sF[j]) + c.sP[j]
+        out.append(sp.diff(phi, c.xb[j]))
+    return out
+
+
+def _check_phi_increasing() -> Outcome:
+    """Each slope term must be (structurally positive coefficient) * sigma'(argument)."""
+    for m in (2, 3):
+        c = model(m)
+        derivs = {cls[1] for t in ("F", "P") for cls in c.sat[t]}
+        for j, slope in enumerate(_phi_slopes(c)):
+            terms = sp.Add.make_args(sp.expand(slope))
+            kinds = []
+            for t in terms:
+                ds = [f for f in sp.Mul.make_args(t) if type(f) in derivs]
+                coef = sp.Mul(*(f for f in sp.Mul.make_args(t) if type(f) not in derivs))
+                if len(ds) != 1 or not positive(coef):
+                    return Outcome(
+                        NOT_REFUTED,
+                        f"m = {m}: term {sp.sstr(t)} of d phi_{j + 1}/d xbar_{j + 1} is not a "
+                        "positive multiple of one sigma'",
+                        "symbolic derivative (failed)",
+                    )
+                kinds.append(type(ds[0]).__name__)
+            if sorted(kinds) != sorted({*kinds}) or len(kinds) != 2:
+                return Outcome(
+                    NOT_REFUTED,
+                    f"m = {m}: d phi_{j + 1}/d xbar_{j + 1} = {sp.sstr(slope)} is not k_F k_e "
+                    "sigma_F' + k_P sigma_P'",
+                    "symbolic derivative (failed)",
+                )
+    return Outcome(
+        PROVED,
+        "sympy chain rule: d phi_j/d xbar_j = k_Fj k_ej sigma_Fj'(.) + k_Pj sigma_Pj'(.) with "
+        "coefficients structurally > 0 (m = 2, 3): phi_j is a sum of strictly increasing "
+        "sigma's composed with increasing affine maps, so strictly increasing",
+        "symbolic derivative + sign of coefficients",
+    )
+
+
+def _check_unique_equilibrium() -> Outcome:
+    inv = identity(f17inv)
+    if inv.status != PROVED:
+        return inv
+    return Outcome(
+        CITED,
+        "fbar - K_e xbar constant along (11)-(12) (exact: "
+        f"{inv.evidence}); phi_j continuous and strictly increasing (P1.17m) with limits "
+        "-(M_Fj + M_Pj) < 0 < M_Fj + M_Pj: exactly one root",
+        "exact identity + cited theorem",
+    )

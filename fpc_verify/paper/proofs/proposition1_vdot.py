@@ -24,9 +24,12 @@ import numpy as np
 import sympy as sp
 
 from fpc_verify.kernel.identities import arb_compile, arb_precision, fmt_ball, to_arb
-from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.kernel.status import CITED, NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.paper.proof import Outcome, Step
 from fpc_verify.paper.proofs._checks import (
+    LOGIC,
+    RAYLEIGH,
+    SPECTRAL,
     argument,
     both,
     certificate,
@@ -382,31 +385,56 @@ def _f37(c):
     return final33(c, 1).xreplace(at).xreplace(zero), "==", -c.eps * c.norm(c.sF + c.sP) ** 2
 
 
-def _check37() -> Outcome:
+#: The witness against (37): a point with theta = xdot = 0 (so inside the printed set) at which
+#: dV/dt is evaluated; K_F = K_P = I, eps = 1/4, the other constants 1 (H_x = I, F_x = I).
+WITNESS37 = {"fbar": (HALF, HALF), "xbar": (HALF, HALF), "eps": sp.Rational(1, 4)}
+
+
+def dvdt_at(c, fbar, xbar, eps) -> flint.arb:
+    """dV/dt of (27) along (11)-(14) (the product rule, not the printed (33)) at theta = xdot = 0,
+    evaluated rigorously in ball arithmetic at the given fbar, xbar and eps."""
+    d = vdot(c, True)
+    vals = {s: 0 for s in (*c.th, *c.xd)}
+    vals |= {c.fb[j]: sp.nsimplify(fbar[j]) for j in range(c.m)}
+    vals |= {c.xb[j]: sp.nsimplify(xbar[j]) for j in range(c.m)}
+    vals[c.eps] = sp.nsimplify(eps)
+    d = d.xreplace(vals)
+    rest = {s: 0 for s in d.free_symbols if str(s).startswith(("hd", "sx"))}
+    rest |= {c.Hx[i, j]: int(i == j) for i in range(c.m) for j in range(c.m)}
+    rest |= {c.Fx[i, j]: int(i == j) for i in range(c.m) for j in range(c.m)}
+    d = d.xreplace(rest)
+    syms = sorted(d.free_symbols, key=sp.default_sort_key)
+    with arb_precision(96):
+        return arb_compile(d, syms)(*(to_arb(sp.Integer(1)) for _ in syms))
+
+
+def _check37(witness: dict | None = None) -> Outcome:
+    """(37) claims dV/dt = 0 exactly on {theta = xdot = 0}: refuted only if dV/dt, evaluated at
+    a point of that set, is provably nonzero."""
+    w = WITNESS37 if witness is None else witness
     out = identity(_f37)
     if out.status != PROVED:
         return out
-    c = model(2)
-    vals = (
-        {s: 1 for s in (*c.kF, *c.kP)}
-        | {c.fb[j]: HALF for j in range(2)}
-        | {c.xb[j]: HALF for j in range(2)}
-    )
-    vals[c.eps] = sp.Rational(1, 4)
-    e = -c.eps * c.norm(c.sF + c.sP) ** 2
-    syms = sorted(e.free_symbols, key=sp.default_sort_key)
-    with arb_precision(96):
-        ball = arb_compile(e, syms)(*(to_arb(vals[s]) for s in syms))
+    ball = dvdt_at(model(2), w["fbar"], w["xbar"], w["eps"])
+    at = f"fbar = ({', '.join(map(str, w['fbar']))}), xbar = ({', '.join(map(str, w['xbar']))})"
+    if ball.contains(0):
+        return Outcome(
+            NOT_REFUTED,
+            f"at theta = xdot = 0, {at}, eps = {w['eps']}: dV/dt = {fmt_ball(ball)} is not "
+            "provably nonzero; no counterexample to (37) at this point",
+            "exact identity + ball evaluation of dV/dt",
+        )
     return Outcome(
         REFUTED,
         "at theta = xdot = 0, dV/dt = -eps ||s_F + s_P||^2 exactly (m = 2, 3); with K_F = K_P = I, "
-        f"fbar = xbar = (1/2, 1/2), eps = 1/4 it is {fmt_ball(ball)} != 0, so {{dV/dt = 0}} is "
-        "not {theta = xdot = 0}",
-        "exact identity + exact evaluation",
+        f"{at}, eps = {w['eps']}, dV/dt of (27) along (11)-(14) is {fmt_ball(ball)} != 0 "
+        "(ball arithmetic), so {dV/dt = 0} is not {theta = xdot = 0}",
+        "exact identity + ball evaluation of dV/dt",
     )
 
 
 def _check18() -> Outcome:
+    """Cited (Rayleigh bound on the forms of (36)), corroborated by an adversarial search."""
     base = argument(
         "under (18) each 2x2 form of (36) is positive definite (E.20, E.21, E.22; eps_3 > 0 by "
         "(25), "
@@ -418,7 +446,7 @@ def _check18() -> Outcome:
     if corr.status == REFUTED:
         return corr
     return Outcome(
-        PROVED,
+        CITED,
         f"{base.evidence}; corroborated: {corr.evidence} (points with eps < eps_M)",
         base.method,
     )
@@ -535,6 +563,7 @@ def steps() -> list[Step]:
             ),
             printed=False,
             uses=("A.sym",),
+            cites=SPECTRAL,
         ),
         S(
             "P1.34c",
@@ -594,6 +623,7 @@ def steps() -> list[Step]:
             _check18,
             assumes=("(18) with (32)", "(25)"),
             uses=("P1.36", "E.20", "E.21", "E.22", "E.25"),
+            cites=RAYLEIGH,
         ),
         S(
             "P1.37",
@@ -620,5 +650,6 @@ def steps() -> list[Step]:
             corrects="P1.37",
             printed=False,
             uses=("P1.18", "P1.36"),
+            cites=LOGIC,
         ),
     ]

@@ -20,7 +20,7 @@ from functools import cache
 import sympy as sp
 
 from fpc_verify.paper.proof import Outcome, Step
-from fpc_verify.paper.proofs._checks import argument, certificate, identity, model, show
+from fpc_verify.paper.proofs._checks import LOGIC, argument, certificate, identity, model, show
 
 TITLE = "Section 4: bounded actions (38)-(41)"
 ORDER = 5
@@ -234,6 +234,7 @@ def steps() -> list[Step]:
             ),
             assumes=(ENV5, "Properties 2, 3", "T_i > B_gi (Assumption 1)"),
             uses=("S4.39c", "S4.40", "S4.41"),
+            cites=LOGIC,
         ),
     ]
 
