@@ -327,7 +327,7 @@ class ProofReport:
         return step_id
 
     def required_steps(self, conclusions: Iterable[str] | None = None) -> list[str]:
-        """Ids of every step the final conclusions (or the given ones) rest on, after corrections."""
+        """Ids of every step the conclusions (default: the final ones) rest on, corrected."""
         roots = self.conclusions if conclusions is None else list(conclusions)
         st, out, stack = self.by_id(), [], [self.resolve(c) for c in roots]
         while stack:

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from fpc_verify.paper.proof import Outcome, Step
 from fpc_verify.kernel.status import NOT_REFUTED
+from fpc_verify.paper.proof import Outcome, Step
 from fpc_verify.paper.proofs._checks import LOGIC, SYLVESTER, argument, explain, identity, positive
 from fpc_verify.paper.proofs._setting import Common
 
