@@ -543,3 +543,8 @@ def certify_scenario(
     if repairs and cert.verdict != CERTIFIED:
         cert.repairs = [r.to_dict() for r in propose(scenario, cert, bounds, image, fr)]
     return cert
+
+
+from fpc_verify._api import callable_module  # noqa: E402 - the module is also the API call
+
+callable_module(__name__)

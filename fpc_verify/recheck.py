@@ -242,3 +242,8 @@ def recheck(path: str | Path) -> RecheckReport:
     else:
         checks.append("digest matches")
     return RecheckReport(not fails, checks, fails)
+
+
+from fpc_verify._api import callable_module  # noqa: E402 - the module is also the API call
+
+callable_module(__name__)

@@ -5,9 +5,11 @@ adversarial search); ``--robot`` adds the robot-specific checks of a robot file 
 configurations), ``--scenario`` those of its robot on its workspace and the proof's assumptions
 tested against the scenario.
 
-Exit status: 0 when every step the final conclusions use is proved (after corrections) and, for the
-given robots and scenarios, every required robot check is proved and every required assumption
-holds; 1 otherwise; 2 on bad input.
+Exit status: 0 when every step the final conclusions use is proved or cited (after corrections),
+no check failed to run (``error``, the failing step is named), and, for the given robots and
+scenarios, every required robot check is proved and every required assumption holds; 1
+otherwise; 2 on bad input. ``--markdown DIR`` also writes the proof documents
+(:mod:`fpc_verify.paper.proof_docs`) into DIR.
 """
 
 from __future__ import annotations
@@ -16,10 +18,9 @@ import argparse
 import json
 import shutil
 
-from fpc_verify.kernel.status import PROVED, REFUTED
-from fpc_verify.model.robot import load_robot
-from fpc_verify.model.scenario import load_scenario
-from fpc_verify.paper.proof import ProofReport, check_all
+from fpc_verify.cli._text import cut, line, shorten_paths, wrap
+from fpc_verify.kernel.status import CITED, ERROR, NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.paper.proof import ProofReport
 
 NAME = "check-proofs"
 HELP = (
@@ -44,12 +45,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="scenario file: its robot on its workspace, and the proof's assumptions (repeatable)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object instead of tables")
+    p.add_argument(
+        "--markdown",
+        metavar="DIR",
+        help="also write one proof document per statement (Markdown) into DIR, e.g. proofs/",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
-    robots = [load_robot(r) for r in args.robot]
-    scenarios = [load_scenario(s) for s in args.scenario]
-    report = check_all(robots, scenarios)
+    import fpc_verify
+
+    report = fpc_verify.check_proofs(robots=args.robot, scenarios=args.scenario)
+    if args.markdown:
+        from fpc_verify.paper.proof_docs import write_documents
+
+        write_documents(report, args.markdown)
     if args.json:
         print(json.dumps(report.to_dict(), indent=1))
     else:
@@ -57,35 +67,30 @@ def run(args: argparse.Namespace) -> int:
     return report.exit_code()
 
 
-def _cut(text: str, width: int) -> str:
-    text = " ".join(text.split())
-    return text if len(text) <= width else text[: max(0, width - 3)] + "..."
-
-
-def _wrap(text: str, width: int, indent: int, lines: int) -> list[str]:
-    """Up to ``lines`` lines of ``text`` wrapped at ``width``, indented."""
-    import textwrap
-
-    parts = textwrap.wrap(" ".join(text.split()), width=width - indent)
-    if len(parts) > lines:
-        parts = parts[:lines]
-        parts[-1] = parts[-1][: max(0, width - indent - 3)] + "..."
-    return [" " * indent + p for p in parts]
+LEGEND = (
+    "  status: proved = machine-checked (exact algebra or rigorous enclosure); cited = a named "
+    "theorem applied to steps that are proved or cited; refuted = counterexample shown; not "
+    "refuted = sampling found nothing; error = the check failed. Evidence is cut to one line "
+    "here; --json has all of it"
+)
 
 
 def render(report: ProofReport, width: int | None = None) -> str:
-    """The human view: a table of steps, robot checks, assumption checks and a summary."""
+    """The human view: a table of steps, robot checks, assumption checks and a summary.
+
+    Ids, statuses and numbers are never cut; only evidence in words is (see
+    :mod:`fpc_verify.cli._text`).
+    """
     width = width or max(100, shutil.get_terminal_size((140, 20)).columns)
     lines = [
         "Steps of the paper's proofs (robot-independent; task dimension m = 2 and m = 3, "
         "componentwise)",
-        "  status: proved = exact algebra or a cited theorem applied to proved steps; refuted = "
-        "counterexample shown; not refuted = sampling found nothing. Evidence is cut to one line "
-        "here; --json has all of it",
+        *wrap(LEGEND.strip(), width, indent=2),
         "",
     ]
-    head = f"  {'ID':<10} {'EQUATION':<14} {'KIND':<13} {'STATUS':<12} EVIDENCE"
-    lines.append(head)
+    idw = max([10, *(len(s.id) + 1 for s in report.steps)])
+    eqw = max([14, *(len(s.equation) for s in report.steps)])
+    lines.append(f"  {'ID':<{idw}} {'EQUATION':<{eqw}} {'KIND':<13} {'STATUS':<12} EVIDENCE")
     module = None
     for s in report.steps:
         if s.module != module:
@@ -93,27 +98,35 @@ def render(report: ProofReport, width: int | None = None) -> str:
             lines.append(f"  -- {module}")
         tag = "" if s.printed else "+"
         ev = (f"[corrects {s.corrects}] " if s.corrects else "") + s.evidence
-        fixed = f"  {s.id + tag:<10} {s.equation:<14} {s.kind:<13} {s.status:<12} "
-        lines.append(fixed + _cut(ev, width - len(fixed)))
+        if s.cites:
+            ev = f"[cites {s.cites}; uses {', '.join(s.uses)}] {ev}"
+        fixed = f"  {s.id + tag:<{idw}} {s.equation:<{eqw}} {s.kind:<13} {s.status:<12} "
+        lines.append(line(fixed, ev, width))
     lines.append("  (+ = added or corrected step, not printed in the paper)")
     for robot, checks in report.robot_checks.items():
-        lines += ["", f"Robot checks: {robot}"]
+        lines += ["", shorten_paths(f"Robot checks: {robot}")]
+        cw = max([18, *(len(c.id) for c in checks)])
         for c in checks:
             req = "" if c.required else " (info)"
-            fixed = f"  {c.id:<18} {c.status:<12} "
-            lines.append(fixed + _cut(f"{c.statement}{req}: {c.evidence}", width - len(fixed)))
+            fixed = f"  {c.id:<{cw}} {c.status:<12} "
+            lines.append(line(fixed, f"{c.statement}{req}: {c.evidence}", width))
     by_sc: dict[str, list] = {}
     for a in report.assumption_checks:
         by_sc.setdefault(a.scenario, []).append(a)
     for sc, checks in by_sc.items():
-        lines += ["", f"Assumption checks: {sc}"]
+        lines += ["", shorten_paths(f"Assumption checks: {sc}")]
         for a in checks:
             holds = {True: "holds", False: "FAILS", None: "undecided"}[a.holds]
             req = "" if a.required else " (info)"
-            fixed = f"  {holds:<9} "
-            lines.append(fixed + _cut(f"{a.assumption}{req}: {a.evidence}", width - len(fixed)))
+            lines.append(line(f"  {holds:<9} ", f"{a.assumption}{req}: {a.evidence}", width))
     lines += ["", *summary(report, width)]
     return "\n".join(lines)
+
+
+def tally_text(t: dict) -> str:
+    """``"63 steps: 54 machine-proved, 9 cited"`` (and how many are neither)."""
+    out = f"{t['steps']} steps: {t['proved']} machine-proved, {t['cited']} cited"
+    return out + (f", {t['other']} neither" if t["other"] else "")
 
 
 def summary(report: ProofReport, width: int = 140) -> list[str]:
@@ -121,53 +134,58 @@ def summary(report: ProofReport, width: int = 140) -> list[str]:
     corr = report.corrected_steps()
     out = ["Summary"]
     refuted = [s for s in report.steps if s.status == REFUTED and s.printed]
+    count = {k: sum(s.status == k for s in report.steps) for k in (PROVED, CITED, REFUTED)}
+    count[NOT_REFUTED] = sum(s.status == NOT_REFUTED for s in report.steps)
+    count[ERROR] = sum(s.status == ERROR for s in report.steps)
     out.append(
-        f"  {len(report.steps)} steps: {sum(s.status == PROVED for s in report.steps)} proved, "
-        f"{sum(s.status == REFUTED for s in report.steps)} refuted, "
-        f"{sum(s.status not in (PROVED, REFUTED) for s in report.steps)} not refuted; "
+        f"  {len(report.steps)} steps: {count[PROVED]} proved, {count[CITED]} cited, "
+        f"{count[REFUTED]} refuted, {count[NOT_REFUTED]} not refuted, {count[ERROR]} error; "
         f"{len(refuted)} printed steps of the paper are refuted:"
     )
     for s in refuted:
         fix = corr.get(s.id)
         fixed = (
-            f" -> corrected by {fix} ({st[fix].status})"
+            f"    {s.id} {s.equation} -> corrected by {fix} ({st[fix].status}): "
             if fix
-            else " (no correction; not used downstream)"
+            else f"    {s.id} {s.equation} (no correction; not used downstream): "
         )
-        out += _wrap(f"{s.id} {s.equation}: {s.statement}{fixed}", width, indent=4, lines=2)
-        out += _wrap(f"why: {s.evidence}", width, indent=6, lines=4)
+        out.append(line(fixed, s.statement, width))
+        out += wrap(f"why: {s.evidence}", width, indent=6, lines=4)
+    for s in report.errors():
+        out.append(line(f"  {s.id} {s.equation} error: ", s.evidence, width))
     bad = [a for a in report.assumption_checks if a.holds is not True]
     if bad:
         out.append(f"  assumptions that do not hold for the given scenarios ({len(bad)}):")
         for a in bad:
             kind = "required" if a.required else "info"
-            out.append("    " + _cut(f"[{kind}] {a.scenario}: {a.assumption}", width - 4))
+            holds = "fails" if a.holds is False else "undecided"
+            out.append(line(f"    [{kind}] {holds} ", f"{a.scenario}: {a.assumption}", width))
     unproved = [(r, c) for r, cs in report.robot_checks.items() for c in cs if c.status != PROVED]
     if unproved:
         out.append(f"  robot checks that are not proved ({len(unproved)}):")
-    for robot, checks in report.robot_checks.items():
-        for c in checks:
-            if c.status != PROVED:
-                kind = "required" if c.required else "info"
-                out.append(
-                    "    "
-                    + _cut(f"[{kind}] robot {robot}: {c.id} {c.status}: {c.evidence}", width - 4)
-                )
-    conc = ", ".join(
-        f"{c} -> {report.resolve(c)}" if report.resolve(c) != c else c for c in report.conclusions
-    )
+    for robot, c in unproved:
+        kind = "required" if c.required else "info"
+        out.append(line(f"    [{kind}] {c.id} {c.status}: ", f"robot {robot}: {c.evidence}", width))
+    out.append("  conclusions (after corrections):")
+    for c in report.conclusions:
+        used = report.resolve(c)
+        name = f"{c} -> {used}" if used != c else c
+        out.append(f"    {name}: {tally_text(report.tally([c]))}")
+    t = report.tally()
+    out.append(f"  all conclusions together: {tally_text(t)}")
+    if t["cites"]:
+        out.append("  cited theorems:")
+        for ct in t["cites"]:
+            out += wrap(f"{', '.join(ct['steps'])}: {ct['theorem']}", width, indent=4)
     fails = report.failures()
-    out.append(
-        f"  conclusions (after corrections): {conc}; {len(report.required_steps())} steps used"
-    )
     if fails:
         out.append(f"  NOT established ({len(fails)} reasons):")
-        out += ["    " + _cut(f, width - 4) for f in fails[:25]]
+        out += [line("    ", cut(f, 400), 10**6) for f in fails[:25]]
         if len(fails) > 25:
             out.append(f"    ... and {len(fails) - 25} more")
     else:
         out.append(
-            "  established: every step the corrected conclusions use is proved"
+            "  established: every step the corrected conclusions use is proved or cited"
             + (
                 ", and every required robot check and assumption holds"
                 if report.robot_checks

@@ -163,3 +163,8 @@ __all__ = [
     "report_path",
     "write_report",
 ]
+
+
+from fpc_verify._api import callable_module  # noqa: E402 - the module is also the API call
+
+callable_module(__name__)
