@@ -26,6 +26,7 @@ from fpc_verify.model.saturation import (
     sigma_h,
     sigma_s,
 )
+from fpc_verify.paper.saturation_check import right_derivatives
 
 SETTINGS = settings(max_examples=40, deadline=None)
 
@@ -159,7 +160,9 @@ def test_bump_counterexample_is_exact():
         h = Fraction(1, 2 ** (n + 3))
         # right difference quotient at n: 1 - h 2^n -> 1
         assert (b.value(n + h) - b.value(n)) / h == 1 - h * 2**n
-        assert b.dplus(n) == 1 and b.dplus(Fraction(2 * n + 1, 2)) == 0
+        # D+ computed from the bump's own sympy expression (no typed derivative)
+        d = right_derivatives(b.expr(n), X, [n, Fraction(2 * n + 1, 2)])
+        assert d == [1, 0]
     grid = [Fraction(k, 8) for k in range(-80, 81)]
     vals = [b.value(v) for v in grid]
     assert all(u <= v for u, v in zip(vals, vals[1:], strict=False))

@@ -191,3 +191,48 @@ def test_enclosures_contain_true_values_and_refuse_false_claims():
     assert prove_ge(sp.cos(X), -1, 1, strict=True) is not None
     assert prove_ge(sp.cos(X), -2, 2, strict=True) is None  # false near +-2
     assert prove_ge(1 / X**2, -1, 1) is None  # infinite at 0: no proof
+
+
+def test_item1_refutation_is_computed_from_the_bump_itself():
+    """Issue 10.2: D+sigma comes from the bump's expression, so removing the bumps (from the
+    pieces both value() and expr() are built from) makes the refutation go away; a value() that
+    no longer matches the expression is an error, not a refutation."""
+    from fractions import Fraction
+
+    from fpc_verify.model.saturation import BumpSaturation
+    from fpc_verify.paper.saturation_check import bump_item1_claim
+
+    assert bump_item1_claim().status == REFUTED
+
+    class NoBumps(BumpSaturation):
+        @staticmethod
+        def _pieces(n):
+            return [(None, lambda s: 0 * s)]
+
+        def value(self, s):
+            s = Fraction(s)
+            t = min(abs(s), Fraction(1)) / 2
+            return t if s >= 0 else -t
+
+    flat = bump_item1_claim(NoBumps())
+    assert flat.status == NOT_REFUTED and "do not oscillate" in flat.evidence
+
+    class ValueWithoutBumps(BumpSaturation):
+        value = NoBumps.value
+
+    assert bump_item1_claim(ValueWithoutBumps()).status not in (REFUTED, PROVED)
+
+
+def test_right_derivatives_of_piecewise_expressions():
+    from fpc_verify.model.saturation import X
+    from fpc_verify.paper.saturation_check import right_derivatives
+
+    e = sp.Min(X, 1) / 2 + sp.Abs(X - 3) + sp.Piecewise((X**2, X <= 2), (4 * X - 4, True))
+    assert right_derivatives(e, X, [0, 1, 2, 3]) == [
+        sp.Rational(1, 2) - 1 + 0,
+        0 - 1 + 2,
+        0 - 1 + 4,
+        0 + 1 + 4,
+    ]
+    with pytest.raises(ValueError):
+        right_derivatives(sp.Piecewise((X, X**2 <= 1), (1, True)), X, [0])

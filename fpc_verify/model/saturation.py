@@ -14,6 +14,7 @@ analytic expression on an interval, which is what the enclosure proofs work on.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
 from functools import cached_property
@@ -266,22 +267,43 @@ class BumpSaturation:
     ``|sigma| < 1/2 + sum 2^-(n+1) = 3/4 = M`` (item b). Yet ``D+sigma(n) = b_n(n) = 1`` for every
     integer ``n >= 2`` while ``D+sigma(n + 1/2) = 0``: the limit of item 1 does not exist.
     Values are exact (:class:`fractions.Fraction`); only the finitely many bumps with
-    ``n - 2^-(n+1) < |s|`` contribute.
+    ``n - 2^-(n+1) < |s|`` contribute. :meth:`expr` is the same function as a sympy expression;
+    its right derivative is computed from it (no derivative is typed in here).
     """
 
     name = "bump(s) = sign(s)[min(|s|,1)/2 + sum_{n>=2} int_0^|s| max(0, 1-2^(n+1)|r-n|) dr]"
     M = Fraction(3, 4)
 
     @staticmethod
-    def _B(n: int, s: Fraction) -> Fraction:
+    def _pieces(n: int) -> list[tuple[Fraction | None, Callable]]:
+        """B_n as (upper end, polynomial) pieces: the one definition of the bumps, used both by
+        :meth:`value` (exact rationals) and :meth:`expr` (sympy)."""
         w = Fraction(1, 2 ** (n + 1))
-        if s <= n - w:
-            return Fraction(0)
-        if s <= n:
-            return (s - n + w) ** 2 / (2 * w)
-        if s <= n + w:
-            return w - (n + w - s) ** 2 / (2 * w)
-        return w
+        return [
+            (n - w, lambda s: 0 * s),
+            (Fraction(n), lambda s: (s - n + w) ** 2 / (2 * w)),
+            (n + w, lambda s: w - (n + w - s) ** 2 / (2 * w)),
+            (None, lambda s: w + 0 * s),
+        ]
+
+    @classmethod
+    def _B(cls, n: int, s: Fraction) -> Fraction:
+        for hi, f in cls._pieces(n):
+            if hi is None or s <= hi:
+                return Fraction(f(s))
+        raise AssertionError("unreachable")
+
+    @classmethod
+    def expr(cls, upto: int) -> sp.Expr:
+        """sigma on ``0 <= x <= upto`` as a sympy expression in ``X`` (bumps 2..upto+1)."""
+        total = sp.Min(X, 1) / 2
+        for n in range(2, upto + 2):
+            args = [
+                (f(X), True if hi is None else X <= sp.Rational(hi.numerator, hi.denominator))
+                for hi, f in cls._pieces(n)
+            ]
+            total += sp.Piecewise(*args)
+        return total
 
     def value(self, s: Fraction | int) -> Fraction:
         s = Fraction(s)
@@ -296,19 +318,6 @@ class BumpSaturation:
         if N + 1 >= 2:
             total += self._B(N + 1, a)
         return total if s >= 0 else -total
-
-    def dplus(self, s: Fraction | int) -> Fraction:
-        """Exact right derivative (the b_n are continuous, so D+ is their sum there)."""
-        s = Fraction(s)
-        if s < 0:  # odd function: right derivative at s equals left derivative at -s
-            a = -s
-            base = Fraction(1, 2) if a <= 1 else Fraction(0)
-        else:
-            a = s
-            base = Fraction(1, 2) if a < 1 else Fraction(0)
-        n = round(a)
-        bump = max(Fraction(0), 1 - 2 ** (n + 1) * abs(a - n)) if n >= 2 else Fraction(0)
-        return base + bump
 
     def __call__(self, s):
         arr = np.asarray(s, dtype=float)
