@@ -54,6 +54,7 @@ from fpc_verify.kernel.arb import (
 )
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED
 from fpc_verify.model.saturation import make_saturation
+from fpc_verify.paper import corrections as _corrections
 from fpc_verify.paper.conditions import conditions_for
 from fpc_verify.paper.env_range import WorkspaceImage, force_law
 from fpc_verify.paper.equilibrium import locate
@@ -415,30 +416,14 @@ def certify(
         verdict=verdict,
         reasons=reasons,
         statement=[],
-        corrections=CORRECTIONS,
+        corrections=[],  # set by apply_corrections from this run's proof steps
     )
     cert.statement = statement(cert, scenario)
     return cert
 
 
-#: Corrections to the paper this certificate uses, with the proof steps (fpc_verify.paper.proofs)
-#: that
-#: refute the printed form and prove the corrected one (tests/test_certify.py re-runs them).
-CORRECTION_STEPS = {"P1.34": "P1.34c", "P1.27e": "P1.27c", "P1.33": "P1.33c", "S4.39": "S4.39c"}
-CORRECTIONS = [
-    "(26): beta_M = k_c34 B_FP + mu_M (beta_F + beta_P), with k_c34 >= ||C_x(q,v)||/||v|| "
-    "(what (34) needs) in place of Property 5's k_c (which bounds ||C_x v||, not ||C_x^T v||) "
-    "[proof steps: P1.34 refuted, P1.34c proved]",
-    "(27): V centred at the equilibrium (17) (P(x_bar) - P(x_bar*)); the printed V is not zero "
-    "there. Positivity: the 2x2 in (||s_F + s_P||, ||xdot||), same eps_1 (19) = (67) "
-    "[P1.27e refuted, P1.27c and P1.Vcpd proved]",
-    "(33): the C_x cross term is +eps xdot^T C_x (s_F + s_P) (printed with a minus; (34) bounds "
-    "|.|) [P1.33 refuted, P1.33c proved]",
-    "(39): |J_i^T u_FPD + g_i| < T_i (the printed form adds the vector g_x to a scalar) "
-    "[S4.39 refuted, S4.39c proved]",
-    "(36) -> single matrix Q(eps) > 0 (eps_M_sdp, (25')): a weaker sufficient condition "
-    "[SM.Q, SM.small_eps, SM.vdot proved]",
-]
+#: Corrections to the paper (and the proof steps that confirm them): fpc_verify.paper.corrections.
+CORRECTION_STEPS = _corrections.CORRECTION_STEPS
 
 
 PROP1_NEEDS = ("W", "A1", "A2", "A3", "A4", "SAT.F", "SAT.P", "SAT.D", "(8)", "(17)")
@@ -533,6 +518,7 @@ def certify_scenario(
     from fpc_verify.search.repairs import propose
 
     samples = 20000 if samples is None else samples
+    pending = _corrections.PendingCorrections()
     with Progress("workspace constants", enabled=None if progress else False) as bar:
         bounds = workspace_constants(
             scenario.robot, scenario.workspace, samples=samples, sound=sound, progress=bar
@@ -540,6 +526,7 @@ def certify_scenario(
     image = WorkspaceImage(scenario.robot, scenario.workspace)
     fr = image.force_range(force_law(scenario.environment))
     cert = certify(scenario, bounds, image=image, force_range=fr, sound=sound)
+    cert = _corrections.apply_corrections(cert, scenario, pending.results())
     if repairs and cert.verdict != CERTIFIED:
         cert.repairs = [r.to_dict() for r in propose(scenario, cert, bounds, image, fr)]
     return cert

@@ -44,6 +44,7 @@ NOT_RECOMPUTED = (
     "scenario_data",
     "source",
     "robot",
+    "corrections",  # from the proof steps of the certifying run (certify.apply_corrections)
 )
 
 

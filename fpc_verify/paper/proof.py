@@ -294,6 +294,33 @@ def run_steps(
     return results, conclusions
 
 
+def run_only(ids: Iterable[str]) -> dict[str, StepResult]:
+    """Check only the steps ``ids`` (and, for cited ones, the steps they use, recursively).
+
+    Results of a full :func:`run_steps` in this process are reused. Returns id -> result; an
+    id that no step has is absent.
+    """
+    full = next(iter(_RESULTS.values()), None)
+    if full is not None:
+        by = {r.id: r for r in full[0]}
+        return {i: by[i] for i in ids if i in by}
+    steps = {}
+    for mod in proof_modules():
+        name = mod.__name__.rsplit(".", 1)[-1]
+        for step in mod.steps():
+            steps[step.id] = (step, name)
+    todo, need = list(ids), []
+    while todo:
+        sid = todo.pop()
+        if sid in need or sid not in steps:
+            continue
+        need.append(sid)
+        if steps[sid][0].cites is not None:
+            todo.extend(steps[sid][0].uses)
+    results = [run_step(*steps[sid]) for sid in steps if sid in need]
+    return {r.id: r for r in settle_citations(results) if r.id in set(ids)}
+
+
 @dataclass
 class ProofReport:
     """All step results, assumption checks and robot checks of one ``check-proofs`` run."""
