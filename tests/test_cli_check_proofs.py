@@ -57,10 +57,11 @@ def test_json_output(capsys):
     code, out, _ = run(capsys, "--robot", DATA / "proofs_scara_flipped_C.toml", "--json")
     assert code == 1
     d = json.loads(out)
-    assert set(d) == {"steps", "assumption_checks", "robot_checks"}
+    # issue 10.1: the JSON gains keys (tallies, per-step seconds, cites/uses on cited steps)
+    assert set(d) >= {"steps", "assumption_checks", "robot_checks", "conclusions", "tally"}
     ids = {s["id"]: s for s in d["steps"]}
     for s in d["steps"]:
-        assert set(s) == {
+        assert set(s) >= {
             "id",
             "equation",
             "kind",
@@ -69,8 +70,11 @@ def test_json_output(capsys):
             "evidence",
             "assumptions",
             "corrects",
+            "seconds",
         }
-        assert s["status"] in ("proved", "refuted", "not refuted")
+        assert s["status"] in ("proved", "cited", "refuted", "not refuted")
+        if s["status"] == "cited":
+            assert s["cites"] and s["uses"]
         if s["corrects"]:
             assert ids[s["corrects"]]["status"] == "refuted"
     (checks,) = d["robot_checks"].values()

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, STATUSES
+from fpc_verify.kernel.status import CITED, NOT_REFUTED, PROVED, REFUTED, STATUSES
 from fpc_verify.model.saturation import make_saturation
 from fpc_verify.paper.proof import Outcome, ProofReport, Step, check_all, proof_modules, run_steps
 
@@ -51,14 +51,17 @@ def test_refuted_steps_show_evidence_and_corrections_are_proved(results):
             assert steps[r.corrects].status == REFUTED, (r.id, r.corrects)
     report = ProofReport(list(steps.values()), concl)
     required = report.required_steps()
-    assert all(steps[s].status == PROVED for s in required if s in steps)
+    # issue 10.1: theorem applications are "cited" now, standing on proved or cited steps
+    assert all(steps[s].status in (PROVED, CITED) for s in required if s in steps)
     assert report.exit_code() == 0
 
 
 def test_corrected_steps_map(results):
     steps, concl = results
     corr = ProofReport(list(steps.values()), concl).corrected_steps()
-    assert all(steps[k].status == REFUTED and steps[v].status == PROVED for k, v in corr.items())
+    assert all(
+        steps[k].status == REFUTED and steps[v].status in (PROVED, CITED) for k, v in corr.items()
+    )
 
 
 def test_modules_declare_conclusions():
@@ -105,18 +108,19 @@ def test_exit_status_follows_the_steps_used_by_the_conclusion():
 def test_report_json_has_exactly_the_documented_keys(results):
     steps, concl = results
     d = ProofReport(list(steps.values()), concl).to_dict()
-    assert set(d) == {"steps", "assumption_checks", "robot_checks"}
+    # issue 10.1 adds keys (the JSON may gain keys): per-conclusion tallies, per-step seconds
+    assert set(d) == {
+        "steps",
+        "assumption_checks",
+        "robot_checks",
+        "conclusions",
+        "tally",
+        "seconds",
+    }
     for s in d["steps"]:
-        assert set(s) == {
-            "id",
-            "equation",
-            "kind",
-            "claim",
-            "status",
-            "evidence",
-            "assumptions",
-            "corrects",
-        }
+        keys = {"id", "equation", "kind", "claim", "status", "evidence", "assumptions", "corrects"}
+        keys |= {"method", "uses", "seconds"} | ({"cites"} if s["status"] == "cited" else set())
+        assert set(s) == keys
 
 
 # -- independent numerical re-derivation on a concrete closed loop --------------------------------

@@ -13,8 +13,8 @@ import os
 import re
 import textwrap
 
-#: An absolute or relative path to a file with an extension (what robot and scenario sources are).
-_PATH = re.compile(r"(?<![\w.])(?:/|\.{1,2}/|[\w.-]+/)[\w./+-]*[\w-]\.\w{1,5}(?![\w/])")
+#: An absolute path (relative ones are short already); "1/2" or "m/s" are not paths.
+_PATH = re.compile(r"(?<![\w.)\]])/(?:[\w.+-]+/)+[\w.+-]*\w")
 
 #: Evidence is never cut shorter than this, even on a narrow terminal.
 MIN_FREE = 24

@@ -108,9 +108,8 @@ def run(args) -> int:
 
 
 def _word(status: str) -> str:
-    return {"proved": "proved", "refuted": "REFUTED", "not refuted": "not refuted (sampled)"}[
-        status
-    ]
+    words = {"proved": "proved", "refuted": "REFUTED", "not refuted": "not refuted (sampled)"}
+    return words.get(status, status.upper() if status == "error" else status)
 
 
 def _verdict(report: SaturationReport, with_L: bool) -> str:

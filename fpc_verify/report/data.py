@@ -244,7 +244,8 @@ def summary_view(data: dict) -> dict:
     if p.get("available"):
         k = p["counts"]
         lines.append(
-            f"Proof check: {k.get(PROVED, 0)} steps proved, {k.get(REFUTED, 0)} refuted"
+            f"Proof check: {k.get(PROVED, 0)} steps proved, {k.get('cited', 0)} cited, "
+            f"{k.get(REFUTED, 0)} refuted"
             f" ({len(p['refuted']) - len(p['uncorrected'])} with a correction), "
             f"{k.get(NOT_REFUTED, 0)} not refuted; assumptions for this scenario: "
             f"{p['assumption_counts']['holds']} hold, {p['assumption_counts']['fails']} "

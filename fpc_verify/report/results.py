@@ -82,7 +82,7 @@ def compact(v: Any, limit: int = 240) -> str:
 
 
 def _count(items: Sequence[dict], key: str = "status") -> dict[str, int]:
-    out = {PROVED: 0, REFUTED: 0, NOT_REFUTED: 0}
+    out = {PROVED: 0, "cited": 0, REFUTED: 0, NOT_REFUTED: 0, "error": 0}
     for it in items:
         s = it.get(key)
         out[s] = out.get(s, 0) + 1
@@ -148,6 +148,10 @@ def proofs_view(proofs: Any) -> dict:
             k: sum(1 for a in checks if a["verdict"] == k) for k in ("holds", "fails", "undecided")
         },
         "robot_checks": robot,
+        "conclusions": [
+            {"id": k, **v} for k, v in (d.get("conclusions") or {}).items()
+        ],  # per conclusion: steps used, machine-proved, cited (issue 10.1)
+        "cited_theorems": list((d.get("tally") or {}).get("cites") or []),
     }
 
 
