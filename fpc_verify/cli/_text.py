@@ -20,13 +20,18 @@ _PATH = re.compile(r"(?<![\w.)\]])/(?:[\w.+-]+/)+[\w.+-]*\w")
 MIN_FREE = 24
 
 
+#: A relative path longer than this is shown as its file name.
+MAX_PATH = 48
+
+
 def short_path(path: str) -> str:
-    """``path`` relative to the current directory when it lies below it, else its file name."""
+    """``path`` relative to the current directory when it lies (not too deep) below it, else
+    its file name."""
     try:
         rel = os.path.relpath(path)
     except ValueError:  # another drive (Windows)
         rel = path
-    if not rel.startswith(".."):
+    if not rel.startswith("..") and len(rel) <= MAX_PATH:
         return rel
     return os.path.basename(path) or path
 

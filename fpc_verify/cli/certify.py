@@ -9,9 +9,9 @@ import argparse
 import json
 import math
 
-from fpc_verify.certify import CERTIFIED, certify_scenario
+from fpc_verify.certify import CERTIFIED
+from fpc_verify.cli._text import shorten_paths
 from fpc_verify.errors import InputError
-from fpc_verify.model.scenario import load_scenario
 from fpc_verify.recheck import document, jsonable, save
 from fpc_verify.report import command_line, report_path, write_report
 
@@ -64,8 +64,10 @@ def compute(args: argparse.Namespace):
         raise InputError(
             "command line", "--samples", f"must be a positive integer, got {args.samples}"
         )
-    scenario = load_scenario(args.scenario, args.set, args.workspace)
-    cert = certify_scenario(
+    import fpc_verify
+
+    scenario = fpc_verify.load_scenario(args.scenario, args.set, args.workspace)
+    cert = fpc_verify.certify(
         scenario,
         args.samples,
         progress=True,
@@ -214,4 +216,4 @@ def render(cert) -> str:
                 )
                 + ")."
             )
-    return "\n".join(L)
+    return shorten_paths("\n".join(L))  # --json keeps the full paths
