@@ -44,6 +44,7 @@ NOT_RECOMPUTED = (
     "scenario_data",
     "source",
     "robot",
+    "corrections",  # from the proof steps of the certifying run (certify.apply_corrections)
 )
 
 
@@ -237,3 +238,8 @@ def recheck(path: str | Path) -> RecheckReport:
     else:
         checks.append("digest matches")
     return RecheckReport(not fails, checks, fails)
+
+
+from fpc_verify._api import callable_module  # noqa: E402 - the module is also the API call
+
+callable_module(__name__)
