@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 
 from flint import arb, ctx
 
+from fpc_verify.kernel import single_matrix as sdp_check
 from fpc_verify.kernel.arb import (
     PREC,
     Enclosure,
@@ -59,7 +60,6 @@ from fpc_verify.paper.env_range import WorkspaceImage, force_law
 from fpc_verify.paper.equilibrium import locate
 from fpc_verify.paper.equilibrium import recheck as recheck_equilibrium
 from fpc_verify.paper.statement import statement
-from fpc_verify.search import single_matrix as certify_sdp
 
 CERTIFIED, NOT_CERTIFIED, NOT_APPLICABLE = "certified", "not certified", "not applicable"
 EPS_KEYS = ("eps_1", "eps_2", "eps_3", "eps_4", "eps_M")
@@ -388,7 +388,12 @@ def certify(
             cs = sdp_constants(Q_iv, iv)
             ca = sdp_constants(Q_att, att)
             if cs is not None:
-                sdp = certify_sdp.solve(cs, ca, None if given is None else (given.get("sdp") or {}))
+                if given is None:
+                    from fpc_verify.search.single_matrix import solve  # the SDP search
+
+                    sdp = solve(cs, ca)
+                else:
+                    sdp = sdp_check.recheck(cs, ca, given.get("sdp") or {})
         conds, not_eval, kappa_min = conditions_for(
             scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, eq, force_range
         )

@@ -214,7 +214,7 @@ def recheck(path: str | Path) -> RecheckReport:
         checks.append("scenario reloads to the certified gains, environment, targets, workspace")
     for name, b in doc["constants"].items():
         try:
-            ok, msg = recheck_bound(scenario.robot, b, tuple(scenario.workspace))
+            ok, msg = recheck_bound(scenario.robot, b, tuple(scenario.workspace), key=name)
         except InputError:
             raise
         except (KeyError, TypeError, ValueError) as exc:

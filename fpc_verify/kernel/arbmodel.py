@@ -126,3 +126,16 @@ class ArbModel:
                 Tk = la.add(Tk, la.scale(N[l], Jinv[l][k]))
             T.append(Tk)
         return T
+
+
+_MODELS: dict[int, tuple[Robot, ArbModel]] = {}
+
+
+def arb_model(robot: Robot) -> ArbModel:
+    """The :class:`ArbModel` of ``robot``, built once per robot object."""
+    hit = _MODELS.get(id(robot))
+    if hit is None or hit[0] is not robot:
+        if len(_MODELS) > 8:
+            _MODELS.clear()
+        hit = _MODELS[id(robot)] = (robot, ArbModel(robot))
+    return hit[1]

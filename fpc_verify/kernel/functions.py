@@ -269,6 +269,11 @@ def is_pd(M) -> bool:
     return all(value(m) > 0 for m in la.leading_minors(M))
 
 
+def anchor_ok(model: ArbModel, claim: str, t: float, point: list[float]) -> bool:
+    """Positive definiteness at the anchor, which with det > 0 on the box gives it everywhere."""
+    return is_pd(anchor_matrix(model, claim, t, [arb(x) for x in point], 0))
+
+
 def needs_anchor(name: str) -> bool:
     return name in MATRIX or name in ("k_c34", "k_F")
 

@@ -17,12 +17,38 @@ from __future__ import annotations
 
 import math
 
-from fpc_verify.kernel.functions import domain, phi_for, side_of
+import sympy as sp
+
+from fpc_verify.kernel.arbmodel import arb_model
+from fpc_verify.kernel.functions import anchor_ok, domain, phi_for, side_of
 from fpc_verify.kernel.interval import check_tree
 from fpc_verify.kernel.pointwise import other_side
+from fpc_verify.kernel.sos import check_sos
 from fpc_verify.model.robot import Robot
-from fpc_verify.search.constants import models
-from fpc_verify.search.prove import anchor_ok
+
+#: A box covering one full period of every revolute joint (wider than [-pi, pi] in floats).
+PERIOD_BOX = 3.2
+
+
+def identically_zero(expr) -> bool:
+    """``expr`` simplifies to 0 (exact: sympy, trigonometric identities expanded)."""
+    return sp.simplify(sp.expand_trig(expr)) == 0
+
+
+def periodic_in(robot: Robot, expr) -> list[bool]:
+    """Per joint: is ``expr`` (exactly) 2 pi-periodic in q_i? (sympy peels 2 pi off sin/cos.)"""
+    e = sp.sympify(expr)
+    out = []
+    for qi in robot.q:
+        d = sp.expand(sp.expand_trig(e.subs(qi, qi + 2 * sp.pi) - e))
+        out.append(d == 0)
+    return out
+
+
+def _in_box(q, box) -> bool:
+    return len(q) == len(box) and all(
+        float(lo) <= float(x) <= float(hi) for x, (lo, hi) in zip(q, box, strict=True)
+    )
 
 
 def _same_box(a, b) -> bool:
@@ -33,8 +59,10 @@ def _same_box(a, b) -> bool:
 
 def check_arb(robot: Robot, w: dict) -> tuple[bool, str]:
     """Re-prove an ``arb-taylor`` witness; returns (ok, message)."""
-    _, am = models(robot)
-    claim, t, sign = w["claim"], float(w["threshold"]), int(w.get("sign", 1))
+    am = arb_model(robot)
+    claim, t, sign = w["claim"], float(w["threshold"]), w.get("sign", 1)
+    if sign not in (1, -1):
+        return False, f"witness sign {sign!r} is not +1 or -1"
     box = [tuple(map(float, b)) for b in w["box"]]
     if len(box) != robot.n:
         return False, f"witness box has {len(box)} ranges for {robot.n} joints"
@@ -65,17 +93,24 @@ def check_arb(robot: Robot, w: dict) -> tuple[bool, str]:
     return True, f"{claim} threshold {t:.9g} re-proved on {total} leaves"
 
 
-def recheck_bound(robot: Robot, bound_dict: dict, box=None) -> tuple[bool, str]:
+def recheck_bound(
+    robot: Robot, bound_dict: dict, box=None, *, key: str | None = None
+) -> tuple[bool, str]:
     """Re-verify a saved ``Bound.to_dict()`` from its witness (ball/exact arithmetic only).
 
-    Checks that the witness proves the side that matters (``lower`` <= proved minimum bound, or
-    ``upper`` >= proved maximum bound), that the other side re-evaluates rigorously at the
-    stored point, and, if ``box`` is given, that the witness is for that box.
+    ``key`` is the constant the entry is used as (a certificate's dictionary key; default the
+    entry's ``name``): everything is checked against it, and an entry naming another constant
+    is rejected. The witness must prove that constant on ``box`` (``recheck`` passes the
+    workspace; ``None`` accepts the witness's own box, e.g. for a global B_g), on the side that
+    matters (``lower`` <= proved minimum bound, ``upper`` >= proved maximum bound); the other
+    side must re-evaluate rigorously at the stored point, which must lie in the box.
     """
-    name = bound_dict["name"]
-    side = bound_dict.get("side", side_of(name))
-    if side != side_of(name):
-        return False, f"{name}: side {side!r} is wrong (should be {side_of(name)!r})"
+    name = bound_dict.get("name") if key is None else key
+    if bound_dict.get("name") != name or not isinstance(name, str):
+        return False, f"{key}: entry names {bound_dict.get('name')!r}, stored under {key!r}"
+    side = side_of(name)
+    if bound_dict.get("side") != side:
+        return False, f"{name}: side {bound_dict.get('side')!r} is wrong (should be {side!r})"
     w = bound_dict.get("witness") or {}
     status = bound_dict.get("status")
     if status != "proved":
@@ -87,37 +122,19 @@ def recheck_bound(robot: Robot, bound_dict: dict, box=None) -> tuple[bool, str]:
     if value is None or not math.isfinite(float(value)):
         return False, f"{name}: proved but the {side} bound is missing"
     if kind == "exact-zero":
-        if not name.startswith("B_g"):
-            return False, f"{name}: exact-zero witness only applies to B_g"
-        from fpc_verify.search.constants import _identically_zero
-
-        _, am = models(robot)
+        if not name.startswith("B_g") or w.get("claim", name) != name:
+            return (
+                False,
+                f"{name}: exact-zero witness only applies to B_g (claims {w.get('claim')!r})",
+            )
+        am = arb_model(robot)
         i = int(name[3:]) - 1
-        if not _identically_zero(am.joint.g[i]):
+        if not identically_zero(am.joint.g[i]):
             return False, f"{name}: g_{i + 1} is not identically zero"
         ok, msg = float(value) >= 0, f"{name}: g_{i + 1} = 0 identically"
-    elif kind == "sos":
-        from fpc_verify.search.sdp import check_sos
-
-        if w.get("claim") != name:
-            return False, f"{name}: witness proves {w.get('claim')!r}"
-        if box is not None and not _same_box(w["box"], box):
-            return False, f"{name}: witness box {w['box']} differs from the workspace {box}"
-        t = float(w["threshold"])
-        if (side == "lower" and float(value) > t) or (side == "upper" and float(value) < t):
-            return False, f"{name}: stated {side} bound {value} not implied by threshold {t}"
-        ok, msg = check_sos(robot, w)
-        req = w.get("requires")
-        if ok:
-            if not req or req.get("claim") != "detJ_min" or not _same_box(req["box"], w["box"]):
-                return False, f"{name}: the congruence argument needs a det J witness on the box"
-            r_ok, r_msg = check_arb(robot, req)
-            if not r_ok:
-                return False, f"{name}: det J witness: {r_msg}"
-        msg = f"{name}: {msg}"
-    elif kind == "arb-taylor":
+    elif kind in ("sos", "arb-taylor"):
         claim = w.get("claim")
-        allowed = {name} | ({"k_F"} if name in ("k_c", "k_c34") else set())
+        allowed = {name} | ({"k_F"} if name in ("k_c", "k_c34") and kind == "arb-taylor" else set())
         if claim not in allowed:
             return False, f"{name}: witness proves {claim!r}, not {name}"
         if box is not None and not _same_box(w["box"], box):
@@ -125,41 +142,54 @@ def recheck_bound(robot: Robot, bound_dict: dict, box=None) -> tuple[bool, str]:
         t = float(w["threshold"])
         if (side == "lower" and float(value) > t) or (side == "upper" and float(value) < t):
             return False, f"{name}: stated {side} bound {value} not implied by threshold {t}"
-        ok, msg = check_arb(robot, w)
+        ok, msg = check_sos(robot, w) if kind == "sos" else check_arb(robot, w)
+        req = w.get("requires")
+        if ok and kind == "sos":
+            if not req or req.get("claim") != "detJ_min" or not _same_box(req["box"], w["box"]):
+                return False, f"{name}: the congruence argument needs a det J witness on the box"
+            r_ok, r_msg = check_arb(robot, req)
+            if not r_ok:
+                return False, f"{name}: det J witness: {r_msg}"
         msg = f"{name}: {msg}"
     else:
         return False, f"{name}: unknown witness kind {kind!r}"
     if ok and w.get("global"):
-        from fpc_verify.search.constants import PERIOD_BOX, periodic_in
-
-        _, am = models(robot)
-        i = int(name[3:]) - 1
+        am = arb_model(robot)
+        i = int(name[3:]) - 1 if name.startswith("B_g") else 0
         wide = all(
             float(lo) <= -PERIOD_BOX and float(hi) >= PERIOD_BOX
             for lo, hi in w.get("box", [[-PERIOD_BOX, PERIOD_BOX]] * robot.n)
         )
-        if not (name.startswith("B_g") and wide and all(periodic_in(robot, am.joint.g[i]))):
+        if box is not None or not (
+            name.startswith("B_g") and wide and all(periodic_in(robot, am.joint.g[i]))
+        ):
             return False, f"{name}: global bound needs g 2 pi-periodic and a full-period box"
         msg += "; g is 2 pi-periodic in every joint, so the bound holds on all of R^n"
     if not ok:
         return False, msg
+    wbox = box if box is not None else w.get("box")
     for alt in w.get("alternatives", []):
-        if alt.get("kind") == "sos":
-            from fpc_verify.search.sdp import check_sos
-
-            a_ok, a_msg = check_sos(robot, alt)
-        else:
-            a_ok, a_msg = check_arb(robot, alt)
+        if alt.get("claim") not in (name, "k_F") or not _same_box(alt.get("box", []), wbox):
+            return False, f"{name}: alternative witness is for {alt.get('claim')!r} on another box"
+        a_ok, a_msg = check_sos(robot, alt) if alt.get("kind") == "sos" else check_arb(robot, alt)
         if not a_ok:
             return False, f"{name}: alternative witness: {a_msg}"
         msg += f"; alternative re-checked ({a_msg})"
-    o = w.get("other_side")
+    return _check_other_side(robot, name, side, bound_dict, wbox, w.get("other_side"), msg)
+
+
+def _check_other_side(robot, name, side, bound_dict, box, o, msg) -> tuple[bool, str]:
+    """The attained side: a rigorous value at a point of the box (the extreme is no better)."""
     other = bound_dict.get("upper") if side == "lower" else bound_dict.get("lower")
-    if o is not None and other is not None:
-        _, am = models(robot)
-        val, _ = other_side(am, name, o["q"], o.get("v"))
-        sampled = float(bound_dict.get("sampled", val))
-        fixed = max(val, sampled) if side == "lower" else min(val, sampled)
-        if (side == "lower" and float(other) < fixed) or (side == "upper" and float(other) > fixed):
-            return False, f"{name}: other side {other} not re-derived ({fixed})"
+    if other is None:
+        return True, msg
+    if o is None:
+        return False, f"{name}: {'upper' if side == 'lower' else 'lower'} side {other} has no point"
+    if box is not None and not _in_box(o["q"], box):
+        return False, f"{name}: other-side point {o['q']} is outside the workspace"
+    val, _ = other_side(arb_model(robot), name, o["q"], o.get("v"))
+    if val is None or not math.isfinite(val):
+        return False, f"{name}: other side not re-derived at {o['q']}"
+    if (side == "lower" and float(other) < val) or (side == "upper" and float(other) > val):
+        return False, f"{name}: other side {other} not re-derived ({val})"
     return True, msg

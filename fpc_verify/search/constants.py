@@ -7,15 +7,15 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-import sympy as sp
 from flint import arb
 
 from fpc_verify.errors import InputError
-from fpc_verify.kernel.arbmodel import ArbModel
-from fpc_verify.kernel.bound import Bound
+from fpc_verify.kernel.arbmodel import ArbModel, arb_model
+from fpc_verify.kernel.bound import Bound, constant_names
 from fpc_verify.kernel.functions import side_of
 from fpc_verify.kernel.pointwise import other_side
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.kernel.witness import PERIOD_BOX, identically_zero, periodic_in
 from fpc_verify.model.robot import Robot
 from fpc_verify.model.symbolic import NumericModel
 from fpc_verify.search.prove import ClaimResult, prove_claim, prove_velocity, remaining
@@ -28,25 +28,19 @@ FROBENIUS_SLACK = 0.01
 #: Largest n for which the exact velocity claims are tried automatically.
 EXACT_VELOCITY_MAX_N = 2
 
-_MODELS: dict[int, tuple[Robot, NumericModel, ArbModel]] = {}
-
 
 def models(robot: Robot) -> tuple[NumericModel, ArbModel]:
     """Compiled float and ball evaluators of ``robot`` (built once per robot object)."""
-    hit = _MODELS.get(id(robot))
-    if hit is None or hit[0] is not robot:
-        if len(_MODELS) > 8:
-            _MODELS.clear()
-        hit = _MODELS[id(robot)] = (robot, NumericModel(robot), ArbModel(robot))
-    return hit[1], hit[2]
+    am = arb_model(robot)
+    nm = _NUMERIC.get(id(robot))
+    if nm is None or nm[0] is not robot:
+        if len(_NUMERIC) > 8:
+            _NUMERIC.clear()
+        nm = _NUMERIC[id(robot)] = (robot, NumericModel(robot))
+    return nm[1], am
 
 
-def constant_names(n: int) -> list[str]:
-    return (
-        ["detJ_min", "mu_m", "mu_M", "f_m", "f_M", "k_c", "k_c34"]
-        + [f"B_g{i + 1}" for i in range(n)]
-        + [f"B_J{i + 1}" for i in range(n)]
-    )
+_NUMERIC: dict[int, tuple[Robot, NumericModel]] = {}
 
 
 def check_box(robot: Robot, box) -> list[tuple[float, float]]:
@@ -110,10 +104,6 @@ def singularity_check(
             "shrink the workspace box",
         )
     return 1 if pos.any() else -1, scale
-
-
-def _identically_zero(expr) -> bool:
-    return sp.simplify(sp.expand_trig(expr)) == 0
 
 
 def workspace_constants(
@@ -245,20 +235,6 @@ def workspace_constants(
     return {name: out[name] for name in names}
 
 
-#: A box covering one full period of every revolute joint (wider than [-pi, pi] in floats).
-PERIOD_BOX = 3.2
-
-
-def periodic_in(robot: Robot, expr) -> list[bool]:
-    """Per joint: is ``expr`` (exactly) 2 pi-periodic in q_i? (sympy peels 2 pi off sin/cos.)"""
-    e = sp.sympify(expr)
-    out = []
-    for qi in robot.q:
-        d = sp.expand(sp.expand_trig(e.subs(qi, qi + 2 * sp.pi) - e))
-        out.append(d == 0)
-    return out
-
-
 def global_gravity_bounds(robot: Robot, samples: int = 20000) -> dict[str, Bound]:
     """B_gi = max over all of R^n of |g_i(q)|: Property 2 as the paper states it.
 
@@ -315,7 +291,7 @@ def _zero_bound(am: ArbModel, name: str, est: Estimate) -> ClaimResult | None:
     if not name.startswith("B_g") or est.value != 0:
         return None
     i = int(name[3:]) - 1
-    if _identically_zero(am.joint.g[i]):
+    if identically_zero(am.joint.g[i]):
         return ClaimResult(
             True,
             0.0,

@@ -15,14 +15,12 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from flint import arb
 
 from fpc_verify.kernel.arbmodel import ArbModel
 from fpc_verify.kernel.functions import (
-    anchor_matrix,
+    anchor_ok,
     domain,
     face_point,
-    is_pd,
     needs_anchor,
     phi_for,
     side_of,
@@ -75,11 +73,6 @@ def anchor_point(box, claim: str) -> list[float]:
     """The centre of the claim's (first face) domain."""
     dom = domain(claim, box, 0)
     return [split_point(lo, hi) for lo, hi in dom]
-
-
-def anchor_ok(model: ArbModel, claim: str, t: float, point: list[float]) -> bool:
-    """Positive definiteness at the anchor, which with det > 0 on the box gives it everywhere."""
-    return is_pd(anchor_matrix(model, claim, t, [arb(x) for x in point], 0))
 
 
 def prove_claim(

@@ -14,67 +14,27 @@ proves P >= 0 there. cvxpy + clarabel only *propose* the Gram matrices: they are
 rationals, G0 is projected exactly onto the affine set where the identity holds (Peyrl-Parrilo),
 and the result is accepted only if the identity holds exactly (normal forms modulo the circle
 ideal, which is a Groebner basis) and G0, G_i are positive semidefinite by an exact LDL^T.
-:func:`check_sos` redoes these checks from the stored witness, without any solver.
+:func:`fpc_verify.kernel.sos.check_sos` (trusted kernel) redoes these checks from the stored
+witness, without any solver.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from flint import fmpq, fmpq_mat
 
+from fpc_verify.kernel.sos import check_sos, pencil, target
 from fpc_verify.kernel.trigpoly import (
-    Poly,
-    _add,
     _arc_poly,
-    _gram_poly,
     _mul,
-    _parse_q,
     _q,
     _qs,
-    arc_ok,
     arcs,
     ldl_psd,
     monomials,
     nf,
-    trig_poly,
 )
 from fpc_verify.model.robot import Robot
-from fpc_verify.model.symbolic import JointModel
-
-
-def pencil(robot: Robot, claim: str) -> tuple[list[list[Poly]], list[list[Poly]]] | None:
-    """(A, B) with P = A - mu B (lower claims) or mu B - A (upper claims) as trig polynomials."""
-    jm = JointModel(robot.substituted())
-    n = robot.n
-    A = jm.H if claim.startswith("mu") else jm.F
-    B = jm.J.T * jm.J
-    out = []
-    for M in (A, B):
-        rows = []
-        for i in range(n):
-            row = []
-            for j in range(n):
-                p = trig_poly(M[i, j], robot.q, n)
-                if p is None:
-                    return None
-                row.append(nf(p, n))
-            rows.append(row)
-        out.append(rows)
-    return out[0], out[1]
-
-
-def target(A, B, mu: fmpq, side: str, n: int) -> list[list[Poly]]:
-    s = -1 if side == "lower" else 1
-    out = []
-    for i in range(n):
-        row = []
-        for j in range(n):
-            mb = {m: c * mu for m, c in B[i][j].items()}
-            row.append(_add(mb, A[i][j], -1) if s == 1 else _add(A[i][j], mb, -1))
-        out.append(row)
-    return out
 
 
 def propose(robot: Robot, claim: str, box, degree: int = 1, max_gram: int = 60):
@@ -281,53 +241,3 @@ def _project(G0, rows, rhs, R1, size):
     for (i, j), v in idx.items():
         out[i][j] = out[j][i] = x[v]
     return out
-
-
-def check_sos(robot: Robot, w: dict) -> tuple[bool, str]:
-    """Re-check an SOS witness: arcs (arb), exact identity mod the circle ideal, exact PSD."""
-    n = robot.n
-    if int(w.get("n", -1)) != n:
-        return False, "witness is for another number of joints"
-    claim = w["claim"]
-    pen = pencil(robot, claim)
-    if pen is None:
-        return False, "robot entries are not trig polynomials with rational coefficients"
-    A, B = pen
-    side = "lower" if claim.endswith("_m") else "upper"
-    mu = _parse_q(w["threshold_exact"])
-    t = _q(float(w["threshold"]))  # the float the bound reports, exactly
-    if (side == "lower" and t > mu) or (side == "upper" and t < mu):
-        return False, "the float threshold is not implied by the exact one"
-    box = [tuple(map(float, b)) for b in w["box"]]
-    if len(box) != n or len(w["multipliers"]) != n:
-        return False, "witness box or multipliers do not match the number of joints"
-    z0 = [tuple(m) for m in w["basis0"]]
-    z1 = [tuple(m) for m in w["basis1"]]
-    G0 = [[_parse_q(x) for x in r] for r in w["gram0"]]
-    if len(G0) != n * len(z0) or not ldl_psd(G0):
-        return False, "G0 is not positive semidefinite (exact LDL^T)"
-    S = _gram_poly(G0, z0, n)
-    for i, mult in enumerate(w["multipliers"]):
-        if mult is None:
-            if box[i][1] - box[i][0] < 2 * math.pi:
-                return False, f"joint {i + 1}: no arc constraint on a partial range"
-            continue
-        if not arc_ok(mult["arc"], *box[i]):
-            return False, f"joint {i + 1}: arc constraint does not contain the joint range"
-        Gi = [[_parse_q(x) for x in r] for r in mult["gram"]]
-        if len(Gi) != n * len(z1) or not ldl_psd(Gi):
-            return False, f"joint {i + 1}: multiplier Gram matrix not PSD"
-        L = _gram_poly(Gi, z1, n)
-        gp = _arc_poly(mult["arc"], i, n)
-        for a in range(n):
-            for b in range(n):
-                S[a][b] = _add(S[a][b], nf(_mul(L[a][b], gp), n))
-    T = target(A, B, mu, side, n)
-    for a in range(n):
-        for b in range(n):
-            if _add(T[a][b], S[a][b], -1):
-                return False, f"identity fails in entry ({a + 1}, {b + 1})"
-    return True, (
-        f"exact SOS identity, {len(G0)}x{len(G0)} Gram matrix PSD, "
-        f"{claim} {'>=' if side == 'lower' else '<='} {mu}"
-    )
