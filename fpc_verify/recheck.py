@@ -3,16 +3,24 @@
 A saved certificate holds the scenario and robot file hashes (sha256 of the bytes), the
 command-line inputs (``--set``, ``--workspace``), every workspace constant with its witness
 (``Bound.to_dict()``), every derived quantity, every condition, the verdict, and a digest of all
-of it. :func:`recheck` uses exact or ball arithmetic only, no solver and no sampling:
+of it. :func:`recheck` trusts no label, name or cached value in it; it uses exact or ball
+arithmetic only (the trusted kernel, :mod:`fpc_verify.kernel`), no solver and no sampling:
 
-1. the files still hash to the stored values, and the scenario reloads to the stored gains,
+0. the file is read with limits (a regular file of at most 16 MiB, UTF-8 JSON, finite numbers,
+   bounded nesting) and validated against ``certificate.schema.json`` before any field is read;
+1. the scenario and robot files are read and hashed, and the model used below is the one the
+   scenario file actually loads: its robot file must be the hashed one (same resolved path,
+   same bytes before and after loading); the scenario must reload to the stored gains,
    environment, targets, torque limits and workspace;
-2. every bound is re-verified from its witness with :func:`fpc_verify.search.recheck_bound`;
-3. the whole certificate is recomputed from the stored bounds by
-   :func:`fpc_verify.certify.certify` in ``given`` mode (the SDP's eps and alpha are re-checked
-   by Sylvester's criterion in arb, the equilibrium by sign changes and the Krawczyk test), and
-   every field is compared with the stored one;
-4. the digest matches.
+2. every constant is re-verified from its witness against the constant its *dictionary key*
+   names (the entry's own ``name`` and ``side`` must agree, the witness must prove that claim on
+   the workspace), with :func:`fpc_verify.kernel.witness.recheck_bound`; the certificate must
+   hold exactly the constants the robot has; a constant that fails is used below as unproved;
+3. the whole certificate is recomputed from those re-checked bounds and the reloaded scenario
+   by :func:`fpc_verify.certify.certify` in ``given`` mode (the saved eps and alpha are
+   re-checked by Sylvester's criterion in arb, the equilibrium by sign changes and the Krawczyk
+   test; nothing else is taken from the file), and every field is compared with the stored one;
+4. the digest matches (an accident check only: it is an unkeyed sha256).
 
 Any difference is reported with the field's path (``quantities.eps_3.lower``, ``gains.B[0]``).
 """
@@ -24,6 +32,7 @@ import hashlib
 import json
 import math
 import os
+import stat
 import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -167,70 +176,189 @@ def diff(stored, fresh, path: str = "") -> list[str]:
     return out
 
 
-def load(path: str | Path) -> dict:
-    src = str(path)
+#: Largest certificate recheck reads, and deepest JSON nesting it accepts.
+MAX_BYTES = 16 * 1024 * 1024
+MAX_DEPTH = 40
+SCHEMA_FILE = Path(__file__).with_name("certificate.schema.json")
+
+
+def _field(path) -> str:
+    out = ""
+    for p in path:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out
+
+
+def _read_regular(src: str, path: str | Path, field: str, limit: int) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes (no FIFO, device, loop)."""
     try:
-        text = Path(path).read_text()
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(src, field, "not a regular file")
+        if st.st_size > limit:
+            raise InputError(src, field, f"file larger than {limit} bytes")
+        with open(path, "rb") as fh:
+            data = fh.read(limit + 1)
     except OSError as exc:
-        raise InputError(src, "", f"cannot read: {exc.strerror or exc}") from None
+        raise InputError(src, field, f"cannot read: {exc.strerror or exc}") from None
+    if len(data) > limit:
+        raise InputError(src, field, f"file larger than {limit} bytes")
+    return data
+
+
+def _check_values(src: str, doc) -> None:
+    """Depth and finiteness, iteratively (no recursion on hostile input)."""
+    stack = [(doc, (), 0)]
+    while stack:
+        v, path, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise InputError(src, _field(path), f"nested deeper than {MAX_DEPTH} levels")
+        if isinstance(v, dict):
+            stack += [(x, (*path, k), depth + 1) for k, x in v.items()]
+        elif isinstance(v, list):
+            stack += [(x, (*path, i), depth + 1) for i, x in enumerate(v)]
+        elif isinstance(v, float) and not math.isfinite(v):
+            raise InputError(src, _field(path), "expected a finite number")
+
+
+def _schema_problem(err) -> tuple[str, str]:
+    """(field, problem) of a jsonschema error, in the words of the one-line error."""
+    path = list(err.absolute_path)
+    v, val = err.validator, err.validator_value
+    if v == "type":
+        kinds = [val] if isinstance(val, str) else list(val)
+        words = {"number": "a number", "integer": "an integer", "string": "a string",
+                 "boolean": "true or false", "array": "a list", "object": "a table (JSON object)",
+                 "null": "null"}  # fmt: skip
+        return _field(path), "expected " + " or ".join(words.get(k, k) for k in kinds)
+    if v == "required":
+        missing = next((k for k in val if k not in err.instance), "?")
+        return _field([*path, missing]), "missing"
+    if v == "additionalProperties":
+        known = set(err.schema.get("properties", {}))
+        extra = next((k for k in err.instance if k not in known), "?")
+        return _field([*path, extra]), "unknown field"
+    if v in ("enum", "const"):
+        opts = val if v == "enum" else [val]
+        return _field(path), "expected " + " or ".join(repr(o) for o in opts)
+    if v == "pattern":
+        return _field(path), "malformed (expected a sha256 hex digest)"
+    return _field(path), err.message[:120]
+
+
+def load(path: str | Path) -> dict:
+    """Read and validate a certificate (limits, JSON, schema); every problem is an InputError."""
+    import jsonschema
+
+    src = str(path)
+    data = _read_regular(src, path, "", MAX_BYTES)
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(src, "", "not UTF-8 text (a certificate is JSON)") from None
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError(src, "", f"malformed JSON: {exc.msg} at line {exc.lineno}") from None
+    except RecursionError:
+        raise InputError(src, "", "malformed JSON: nested too deeply") from None
+    except ValueError as exc:  # e.g. an integer beyond Python's digit limit
+        raise InputError(src, "", f"malformed JSON: {str(exc)[:80]}") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(src, "format", f"not a fpc-verify certificate (expected {FORMAT!r})")
-    for key in ("files", "inputs", "constants", "conditions", "scenario_data", "digest"):
-        if key not in doc:
-            raise InputError(src, key, "missing")
+    _check_values(src, doc)
+    schema = json.loads(SCHEMA_FILE.read_text())
+    err = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(doc))
+    if err is not None:
+        raise InputError(src, *_schema_problem(err))
     return doc
 
 
+def _files(src: str, doc: dict, checks: list, fails: list) -> dict[str, bytes]:
+    """Read and hash both files (the digest of the bytes actually read)."""
+    out = {}
+    for kind in ("scenario", "robot"):
+        entry = doc["files"][kind]
+        p = entry["path"]
+        if not Path(p).is_file():
+            raise InputError(src, f"files.{kind}.path", f"file not found: {p!r}")
+        out[kind] = _read_regular(src, p, f"files.{kind}.path", MAX_BYTES)
+        if hashlib.sha256(out[kind]).hexdigest() != entry["sha256"]:
+            fails.append(f"files.{kind}.sha256: {p} changed since the certificate was saved")
+        else:
+            checks.append(f"{kind} file unchanged (sha256 {entry['sha256'][:12]}...)")
+    return out
+
+
+def _same_robot(doc: dict, scenario, read: dict[str, bytes]) -> list[str]:
+    """The robot the scenario loaded is the certified, hashed file (path and bytes)."""
+    used = Path(scenario.robot.source).resolve()
+    named = Path(doc["files"]["robot"]["path"]).resolve()
+    if used != named:
+        return [f"files.robot.path: the scenario file loads the robot {used}, not {named}"]
+    if Path(scenario.source).resolve() != Path(doc["files"]["scenario"]["path"]).resolve():
+        return ["files.scenario.path: the scenario was loaded from another file"]
+    now = _read_regular("robot", used, "", MAX_BYTES)
+    if now != read["robot"]:
+        return ["files.robot.sha256: the robot file changed while it was being read"]
+    return []
+
+
 def recheck(path: str | Path) -> RecheckReport:
-    """Re-verify a saved certificate; see the module docstring for the four steps."""
+    """Re-verify a saved certificate; see the module docstring for the steps."""
     from fpc_verify.certify import certify
+    from fpc_verify.kernel.bound import constant_names
     from fpc_verify.kernel.witness import recheck_bound
     from fpc_verify.model.scenario import load_scenario
 
     src = str(path)
     doc = load(path)
     checks, fails = [], []
-    files = doc["files"]
-    for kind in ("scenario", "robot"):
-        entry = files.get(kind) or {}
-        p = entry.get("path")
-        if not p or not Path(p).is_file():
-            raise InputError(src, f"files.{kind}.path", f"file not found: {p!r}")
-        if sha256_file(p) != entry.get("sha256"):
-            fails.append(f"files.{kind}.sha256: {p} changed since the certificate was saved")
-        else:
-            checks.append(f"{kind} file unchanged (sha256 {entry['sha256'][:12]}...)")
+    read = _files(src, doc, checks, fails)
     inputs = doc["inputs"]
     scenario = load_scenario(
-        files["scenario"]["path"], inputs.get("overrides") or [], inputs.get("workspace")
+        doc["files"]["scenario"]["path"], inputs["overrides"], inputs["workspace"]
     )
+    same = _same_robot(doc, scenario, read)
+    fails += same
+    if not same:
+        checks.append("the model is derived from the hashed robot file the scenario loads")
     d = diff(doc["scenario_data"], scenario_data(scenario), "scenario_data")
     fails += d
     if not d:
         checks.append("scenario reloads to the certified gains, environment, targets, workspace")
-    for name, b in doc["constants"].items():
+    names = constant_names(scenario.robot.n)
+    stored = doc["constants"]
+    fails += [f"constants.{k}: missing" for k in names if k not in stored]
+    fails += [f"constants.{k}: not a constant of this robot" for k in stored if k not in names]
+    box = tuple(tuple(b) for b in scenario.workspace)
+    used = {}
+    for name in [k for k in names if k in stored]:
+        b = stored[name]
         try:
-            ok, msg = recheck_bound(scenario.robot, b, tuple(scenario.workspace), key=name)
+            ok, msg = recheck_bound(scenario.robot, b, box, key=name)
         except InputError:
             raise
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as exc:
             ok, msg = False, f"malformed bound: {exc}"
         (checks if ok else fails).append(f"constants.{name}: {msg}")
-    fresh = jsonable(
-        certify(
-            scenario,
-            doc["constants"],
-            sound=doc.get("sound", True),
-            given={"sdp": doc.get("sdp"), "equilibrium": doc.get("equilibrium")},
-        ).to_dict()
-    )
-    stored = {k: v for k, v in doc.items() if k not in NOT_RECOMPUTED}
+        # a bound that fails its re-check enters the recomputation as unproved
+        used[name] = b if ok else {**b, "status": "not refuted", "witness": {}}
+    try:
+        fresh = jsonable(
+            certify(
+                scenario,
+                used,
+                sound=doc["sound"],
+                given={"sdp": doc["sdp"], "equilibrium": doc["equilibrium"]},
+            ).to_dict()
+        )
+    except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as exc:
+        fails.append(f"recomputation failed on the stored data: {type(exc).__name__}: {exc}")
+        return RecheckReport(False, checks, fails)
+    old = {k: v for k, v in doc.items() if k not in NOT_RECOMPUTED}
     fresh = {k: v for k, v in fresh.items() if k not in NOT_RECOMPUTED}
-    d = diff(stored, fresh)
+    d = diff(old, fresh)
     fails += d
     if not d:
         checks.append(

@@ -35,22 +35,34 @@ def exact_fraction(a: arb) -> Fraction:
     return Fraction(int(m)) * Fraction(2) ** int(e)
 
 
+def _round(x: arb, down: bool) -> float:
+    """The float next to the exact point ``x`` on the safe side (exact arb comparisons)."""
+    inf = -math.inf if down else math.inf
+    f = float(x)
+    if math.isinf(f) and (f > 0) == down:  # beyond the float range on the unsafe side
+        f = math.copysign(1.7976931348623157e308, f)
+    # step until f is on the safe side, then as close as possible (at most a step or two)
+    while math.isfinite(f) and (arb(f) > x if down else arb(f) < x):
+        f = math.nextafter(f, inf)
+    while True:
+        g = math.nextafter(f, -inf)
+        if not math.isfinite(g) or (arb(g) > x if down else arb(g) < x):
+            return f
+        f = g
+
+
 def lo_float(a: arb) -> float:
-    """A float <= every point of the ball (-inf when unbounded)."""
+    """The largest float <= every point of the ball (-inf when unbounded)."""
     if not a.is_finite():
         return -math.inf
-    lo = exact_fraction(a.lower())
-    f = float(lo)
-    return math.nextafter(f, -math.inf) if Fraction(f) > lo else f
+    return _round(a.lower(), True)
 
 
 def hi_float(a: arb) -> float:
-    """A float >= every point of the ball (+inf when unbounded)."""
+    """The smallest float >= every point of the ball (+inf when unbounded)."""
     if not a.is_finite():
         return math.inf
-    hi = exact_fraction(a.upper())
-    f = float(hi)
-    return math.nextafter(f, math.inf) if Fraction(f) < hi else f
+    return _round(a.upper(), False)
 
 
 def mid_float(a: arb) -> float:

@@ -37,6 +37,8 @@ class BoxKinematics:
         sub = robot.substituted()
         q = list(robot.q)
         self.n, self.m = robot.n, robot.m
+        #: exact text of x(q): two kinematics with the same key enclose the same function
+        self.key = (tuple(map(str, q)), tuple(str(e) for e in sub.x))
         J = sub.x.jacobian(q)
         with ctx.workprec(PREC):  # constants compiled at the certificate's fixed precision
             self._x = compile_arb(list(sub.x), q)
@@ -85,19 +87,30 @@ class ForceRange:
         }
 
 
+_CELLS: dict[tuple, list] = {}
+
+
 class WorkspaceImage:
     """Enclosures of x over a grid of sub-boxes of the workspace W (computed once)."""
 
     def __init__(self, robot: Robot, box: tuple[tuple[float, float], ...], budget: int = 4096):
         self.kin = BoxKinematics(robot)
-        self.box = tuple(box)
+        self.box = tuple(tuple(map(float, b)) for b in box)
         self.k = grid_size(robot.n, budget)
 
     @cached_property
     def cells(self) -> list[tuple[list[float], list[arb], list[arb]]]:
-        """``(centre q, x(centre) ball, x(sub-box) ball)`` for every sub-box."""
-        with ctx.workprec(PREC):  # fixed precision: recheck reproduces the same end points
-            return self._cells()
+        """``(centre q, x(centre) ball, x(sub-box) ball)`` for every sub-box.
+
+        Shared by every image of the same x(q) (exact text), box and grid in this process.
+        """
+        key = (self.kin.key, self.box, self.k)
+        if key not in _CELLS:
+            if len(_CELLS) > 8:
+                _CELLS.clear()
+            with ctx.workprec(PREC):  # fixed precision: recheck reproduces the same end points
+                _CELLS[key] = self._cells()
+        return _CELLS[key]
 
     def _cells(self):
         k, out = self.k, []
