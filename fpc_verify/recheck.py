@@ -227,6 +227,7 @@ def _schema_problem(err) -> tuple[str, str]:
     v, val = err.validator, err.validator_value
     if v == "type":
         kinds = [val] if isinstance(val, str) else list(val)
+        kinds = [k for k in kinds if k != "null"] or kinds  # null marks "none"; name the type
         words = {"number": "a number", "integer": "an integer", "string": "a string",
                  "boolean": "true or false", "array": "a list", "object": "a table (JSON object)",
                  "null": "null"}  # fmt: skip
