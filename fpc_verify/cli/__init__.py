@@ -18,10 +18,11 @@ from fpc_verify import __version__
 from fpc_verify.errors import InputError
 
 
-def _command_modules():
+def _command_modules(only: str | None = None):
     # Every module of this package that defines NAME is a sub-command; helpers (no NAME) are not.
+    # ``only``: import just that command's module (recheck must not load the solvers' code).
     for info in sorted(pkgutil.iter_modules(__path__), key=lambda i: i.name):
-        if not info.name.startswith("_"):
+        if not info.name.startswith("_") and only in (None, info.name):
             mod = importlib.import_module(f"{__name__}.{info.name}")
             if hasattr(mod, "NAME"):
                 yield mod
@@ -54,7 +55,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--version", action="version", version=f"fpc-verify {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for mod in _command_modules():
+    argv = list(sys.argv[1:] if argv is None else argv)
+    first = argv[0].replace("-", "_") if argv and not argv[0].startswith("-") else None
+    known = {i.name for i in pkgutil.iter_modules(__path__)}
+    for mod in _command_modules(first if first in known else None):
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run)
