@@ -193,7 +193,7 @@ def sigma_h(M: object, L: object | None = None, *, source="saturation", field=""
     L = M if L is None else _positive(L, source, f"{field}L")
     if (L - M).is_positive:
         raise InputError(source, f"{field}L", f"sigma_h is linear only on |x| <= M, L={L} > M={M}")
-    expr = sp.Piecewise((-M, X < -M), (X, X <= M), (M, True))
+    expr = sigma_expr("sigma_h", X, M, M)
     return GSF(f"sigma_h(x; M={M})", "sigma_h", expr, M, L, sp.Integer(1), False, {"M": M})
 
 
@@ -208,12 +208,56 @@ def sigma_s(L: object, M: object, *, source="saturation", field="") -> GSF:
     M = _positive(M, source, f"{field}M")
     if not (M - L).is_positive:
         raise InputError(source, f"{field}L", f"sigma_s needs 0 < L < M, got L={L}, M={M}")
-    w = M - L
-    expr = sp.Piecewise(
-        (-L + w * sp.tanh((X + L) / w), X < -L), (X, X <= L), (L + w * sp.tanh((X - L) / w), True)
-    )
+    expr = sigma_expr("sigma_s", X, L, M)
     params = {"L": L, "M": M}
     return GSF(f"sigma_s(x; L={L}, M={M})", "sigma_s", expr, M, L, sp.Integer(1), True, params)
+
+
+#: Symbols of the parametric definitions (positive reals).
+L_SYM, M_SYM = sp.symbols("L M", positive=True)
+
+
+def sigma_expr(kind: str, x: sp.Expr = X, L: sp.Expr = L_SYM, M: sp.Expr = M_SYM) -> sp.Expr:
+    """THE definition of the built-in saturations, as a sympy Piecewise in ``x``.
+
+    ``sigma_h`` (44): ``-M`` below ``-M``, ``x`` on ``[-M, M]``, ``M`` above (``L`` unused).
+    ``sigma_s`` (45)-(46): ``x`` on ``[-L, L]``, ``+-L + (M - L) tanh((x -+ L)/(M - L))``
+    outside. Every other form is generated from this one: the exact :class:`GSF` of
+    :func:`sigma_h` / :func:`sigma_s` (sympy; arb via :func:`fpc_verify.kernel.arb.gsf_arb`),
+    :func:`numpy_sigma` (floats), and the simulator's compiled kernel (``sim/codegen``).
+    """
+    if kind == "sigma_h":
+        return sp.Piecewise((-M, x < -M), (x, x <= M), (M, True))
+    if kind == "sigma_s":
+        w = M - L
+        return sp.Piecewise(
+            (-L + w * sp.tanh((x + L) / w), x < -L),
+            (x, x <= L),
+            (L + w * sp.tanh((x - L) / w), True),
+        )
+    raise ValueError(f"unknown saturation {kind!r}")
+
+
+_NUMPY: dict[str, object] = {}
+
+
+def numpy_sigma(kind: str):
+    """``f(z, L, M)``: :func:`sigma_expr` lambdified for numpy (vectorised; floats, not proof)."""
+    if kind not in _NUMPY:
+        _NUMPY[kind] = sp.lambdify((X, L_SYM, M_SYM), sigma_expr(kind), "numpy")
+    return _NUMPY[kind]
+
+
+def sigma_inverse(kind: str, y: float, L: float, M: float) -> float | None:
+    """The z with sigma(z) = y (inverting :func:`sigma_expr` piecewise), None if |y| >= M."""
+    import math
+
+    if not abs(y) < M:
+        return None
+    if kind == "sigma_h" or abs(y) <= L:
+        return float(y)
+    s = math.copysign(1.0, y)
+    return s * L + (M - L) * math.atanh((y - s * L) / (M - L))
 
 
 def make_saturation(

@@ -12,42 +12,26 @@ period" of section 5.2); ``l2_force_error_in_contact`` only over samples in cont
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
+from fpc_verify.model.saturation import numpy_sigma, sigma_inverse  # noqa: F401 (re-export)
 from fpc_verify.model.scenario import Scenario
+from fpc_verify.paper.equilibrium import numeric
+
+numpy_sigma("sigma_h"), numpy_sigma("sigma_s")  # generate both once, at import
 
 _G_ROWS = ("K_P", "K_F", "K_D", "A", "B", "M_P", "L_P", "M_F", "L_F", "M_D", "L_D", "M_E", "L_E")
 
 
 def sigma(kind: str, z, L: float, M: float):
-    """sigma_h (44) or sigma_s (45)-(46), vectorised (a float in, a float out)."""
-    if isinstance(z, float | int):
-        if kind == "sigma_h":
-            return min(max(float(z), -M), M)
-        if abs(z) <= L:
-            return float(z)
-        s = math.copysign(1.0, z)
-        return s * L + (M - L) * math.tanh((z - s * L) / (M - L))
-    z = np.asarray(z, dtype=float)
-    if kind == "sigma_h":
-        return np.clip(z, -M, M)
-    s = np.sign(z)
-    w = M - L
-    return np.where(np.abs(z) <= L, z, s * L + w * np.tanh((z - s * L) / w))
+    """sigma_h (44) or sigma_s (45)-(46), vectorised (a float in, a float out).
 
-
-def sigma_inverse(kind: str, y: float, L: float, M: float) -> float | None:
-    """The z with sigma(z) = y, or None if y is outside the open range (-M, M)."""
-    if not abs(y) < M:
-        return None
-    if kind == "sigma_h" or abs(y) <= L:
-        return float(y)
-    s = math.copysign(1.0, y)
-    return s * L + (M - L) * math.atanh((y - s * L) / (M - L))
+    Generated from the one definition, :func:`fpc_verify.model.saturation.sigma_expr`.
+    """
+    out = numpy_sigma(kind)(np.asarray(z, dtype=float), np.asarray(L, float), np.asarray(M, float))
+    return float(out) if isinstance(z, float | int) else np.asarray(out, dtype=float)
 
 
 def l2_norm(e: np.ndarray, mask: np.ndarray | None = None) -> float | None:
@@ -133,110 +117,24 @@ def _gains(sc: Scenario, G: np.ndarray | None) -> dict[str, np.ndarray]:
 
 
 def equilibrium(sc: Scenario, G: np.ndarray | None = None) -> Equilibrium:
-    """Solve (17), s_F(K_F f_bar*) = -s_P(K_P x_bar*), with f_e = f_e(x*) of the environment.
-
-    Plane: f_e = -k d n with depth d = -n.(x - p) >= 0; x*(d) follows componentwise from
-    (17) and d solves d + n.(x*(d) - p) = 0, strictly increasing in d (unique root).
-    Spring (4)/(5): (17) splits into m scalar increasing equations.
+    """The equilibrium (17) with f_e = f_e(x*) of the environment, for gains ``G`` (a gain array
+    row set) or the scenario's: a numeric view of :func:`fpc_verify.paper.equilibrium.numeric`,
+    the one solver of (17) (the certificate proves its spring root in ball arithmetic).
     """
     g = _gains(sc, G)
     kind = sc.gains.saturation
-    f_d = np.asarray(sc.targets.f_d_eq1, dtype=float)
-    x_d = np.asarray(sc.targets.x_d, dtype=float)
-    env = sc.environment
-    m = len(x_d)
-    bound = np.full(m, np.inf) if env.force_bound is None else np.asarray(env.force_bound)
-
-    g = {k: [float(v) for v in vals] for k, vals in g.items()}  # scalar math: fast bisection
-
-    def sF(j, z):
-        return sigma(kind["F"], g["K_F"][j] * float(z), g["L_F"][j], g["M_F"][j])
-
-    def x_of(fe: np.ndarray) -> np.ndarray:
-        """x* componentwise from (17); +-inf where s_P cannot balance s_F (|s_F| >= M_P)."""
-        out = np.empty(m)
-        for j in range(m):
-            y = -sF(j, fe[j] - f_d[j])
-            z = sigma_inverse(kind["P"], y, g["L_P"][j], g["M_P"][j])
-            out[j] = x_d[j] + z / g["K_P"][j] if z is not None else math.copysign(np.inf, y)
-        return out
-
-    def done(x, fe, contact, note):
-        lin = kind["E"] == "sigma_h" and np.all(np.abs(fe) <= g["M_E"])
-        lin = lin or (kind["E"] == "sigma_s" and np.all(np.abs(fe) <= g["L_E"]))
+    sol = numeric(sc, {k: g[k] for k in ("K_P", "K_F", "M_P", "L_P", "M_F", "L_F")})
+    if sol is None:
         return Equilibrium(
-            True, tuple(map(float, x)), tuple(map(float, fe)), contact, bool(lin), note
-        )
-
-    none = Equilibrium(
-        False,
-        None,
-        None,
-        False,
-        None,
-        "no equilibrium found: |s_F(K_F f_bar)| reaches M_P (in floating point), so "
-        "s_P cannot balance it",
-    )
-    if env.kind == "spring":
-        Ke, xe = np.asarray(env.K_e), np.asarray(env.x_e)
-        x = np.empty(m)
-        for j in range(m):
-
-            def phi(xj, j=j):
-                fe = min(max(Ke[j] * (xj - xe[j]), -bound[j]), bound[j])
-                return sF(j, fe - f_d[j]) + sigma(
-                    kind["P"], g["K_P"][j] * float(xj - x_d[j]), g["L_P"][j], g["M_P"][j]
-                )
-
-            lo, hi, w = x_d[j] - 1.0, x_d[j] + 1.0, 1.0
-            while (phi(lo) > 0 or phi(hi) < 0) and w < 1e6:
-                w *= 2
-                lo, hi = x_d[j] - w, x_d[j] + w
-            if phi(lo) * phi(hi) > 0:
-                return none
-            x[j] = brentq(phi, lo, hi, xtol=1e-14, rtol=1e-15)
-        fe = np.clip(Ke * (x - xe), -bound, bound)
-        return done(x, fe, True, "spring (4): equilibrium (17) solved componentwise")
-    n, p, k = np.asarray(env.normal), np.asarray(env.point), env.stiffness
-
-    def force(d):
-        lam = k * d
-        for j in range(m):
-            if n[j] != 0:
-                lam = min(lam, bound[j] / abs(n[j]))
-        return -lam * n
-
-    x0 = x_of(np.zeros(m))
-    if np.all(np.isfinite(x0)) and float(n @ (x0 - p)) >= 0:
-        return done(
-            x0,
-            np.zeros(m),
             False,
-            "free-space equilibrium: (17) with f_e = 0 lies outside the plane",
+            None,
+            None,
+            False,
+            None,
+            "no equilibrium found: |s_F(K_F f_bar)| reaches M_P (in floating point), so "
+            "s_P cannot balance it",
         )
-
-    def gap(d):
-        # d + n.(x*(d) - p): each term n_j x*_j(d) is nondecreasing in d, so gap is increasing
-        x = x_of(force(d))
-        terms = [n[j] * (x[j] - p[j]) for j in range(m) if n[j] != 0]
-        return d + sum(terms)  # nan if one term is +inf and another -inf
-
-    lo, hi = 0.0, 1e-6
-    while not gap(hi) > 0:
-        if math.isnan(gap(hi)) or hi > 1e3:
-            return none
-        lo, hi = hi, 2 * hi
-    for _ in range(200):  # bisection: gap may be infinite at the ends of the bracket
-        mid = 0.5 * (lo + hi)
-        v = gap(mid)
-        if math.isnan(v):
-            return none
-        lo, hi = (mid, hi) if v < 0 else (lo, mid)
-        if hi - lo <= 1e-15 * max(hi, 1e-300):
-            break
-    d = 0.5 * (lo + hi)
-    fe = force(d)
-    x = x_of(fe)
-    if not np.all(np.isfinite(x)):
-        return none
-    return done(x, fe, True, f"in contact: depth {d:.6g} m, normal force {k * d:.6g} N")
+    fe = np.asarray(sol.f_e)
+    lin = kind["E"] == "sigma_h" and np.all(np.abs(fe) <= g["M_E"])
+    lin = lin or (kind["E"] == "sigma_s" and np.all(np.abs(fe) <= g["L_E"]))
+    return Equilibrium(True, sol.x, sol.f_e, sol.in_contact, bool(lin), sol.note)
