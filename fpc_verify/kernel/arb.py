@@ -24,6 +24,8 @@ from fractions import Fraction
 import sympy as sp
 from flint import arb, fmpq
 
+from fpc_verify.kernel.taylor import TM, tm_atan, tm_cos, tm_exp, tm_sin, tm_sqrt
+
 #: Working precision (bits) of every enclosure in the certificate; fixed so that recheck
 #: recomputes bit-identical end points.
 PREC = 128
@@ -120,87 +122,249 @@ class Enclosure:
 
 
 # --------------------------------------------------------------------------- sympy -> arb
+#
+# THE sympy -> arb compiler of the package (one rule table). Every enclosure a ``proved``
+# rests on is evaluated by it: robot models (arb balls and Taylor models), saturations,
+# identities' witnesses, one-variable proofs. Rules:
+#
+# * numbers: a Rational is an exact ball; a Float is the hull of its binary value and of the
+#   decimal it prints as (the same rule as :func:`ball` for gains); pi, E as arb constants;
+# * + and * fold left; a leading -1 is an exact negation (keeps a clipped ball clipped);
+# * powers: integer (even powers of a ball through |b|, so they stay >= 0), half-integer
+#   (sqrt), other rational (arb ** fmpq), symbolic (exp(e log b)); negative -> reciprocal;
+# * the functions of :data:`UNARY`; Min, Max; Piecewise (three-valued conditions: a ball that
+#   meets several branches gets the hull of their values); a function class with a static
+#   ``arb_eval(*balls)`` (e.g. a concrete saturation) is evaluated by it;
+# * Taylor models (:mod:`.taylor`) take the smooth subset (``taylor=True`` refuses the rest at
+#   compile time).
+#
+# Outward rounding is Arb's: every operation returns a ball containing the exact result.
 
 
-def _pow(b: arb, e: sp.Expr) -> arb:
-    if e.is_Integer:
-        k = int(e)
-        r = b ** abs(k) if k % 2 else (abs(b)) ** abs(k)
-        return 1 / r if k < 0 else r
-    if e.is_Rational and e.q == 2:
-        r = b.sqrt() ** abs(int(e.p))
-        return 1 / r if e.p < 0 else r
-    raise ValueError(f"no ball rule for exponent {e}")
+class NoBallRule(ValueError):
+    """The expression (or its value on these balls) has no rigorous enclosure rule."""
 
 
-_UNARY = {
-    sp.sin: arb.sin,
-    sp.cos: arb.cos,
-    sp.tan: arb.tan,
-    sp.exp: arb.exp,
-    sp.tanh: arb.tanh,
-    sp.sqrt: arb.sqrt,
-    sp.Abs: abs,
+def _abs(a):
+    if isinstance(a, TM):
+        raise NoBallRule("abs of a Taylor model")
+    if a >= 0:
+        return a
+    if a <= 0:
+        return -a
+    return arb(0).union(a.abs_upper())
+
+
+def _sign(a):
+    if isinstance(a, TM):
+        raise NoBallRule("sign of a Taylor model")
+    if a > 0:
+        return arb(1)
+    if a < 0:
+        return arb(-1)
+    if a.is_exact() and a.is_zero():
+        return arb(0)
+    return (arb(0) if a >= 0 else arb(-1)).union(arb(0) if a <= 0 else arb(1))
+
+
+def _fn(ball_fn, tm_fn=None):
+    def f(x):
+        if isinstance(x, TM):
+            if tm_fn is None:
+                raise NoBallRule("function without a Taylor-model rule")
+            return tm_fn(x)
+        return ball_fn(x)
+
+    f.smooth = tm_fn is not None
+    return f
+
+
+UNARY = {
+    sp.sin: _fn(arb.sin, tm_sin),
+    sp.cos: _fn(arb.cos, tm_cos),
+    sp.tan: _fn(arb.tan, lambda x: tm_sin(x) / tm_cos(x)),
+    sp.exp: _fn(arb.exp, tm_exp),
+    sp.tanh: _fn(arb.tanh, lambda x: 1 - 2 / (tm_exp(2 * x) + 1)),
+    sp.atan: _fn(arb.atan, tm_atan),
+    sp.log: _fn(arb.log),
+    sp.sinh: _fn(arb.sinh),
+    sp.cosh: _fn(arb.cosh),
+    sp.sech: _fn(lambda a: 1 / a.cosh()),
+    sp.Abs: _fn(_abs),
+    sp.sign: _fn(_sign),
 }
+_SQRT = _fn(arb.sqrt, tm_sqrt)
 
 
-def _compile(expr: sp.Expr, index: dict[sp.Symbol, int]) -> Callable[[Sequence[arb]], arb]:
-    if expr.is_Symbol:
-        if expr not in index:
-            raise ValueError(f"free symbol {expr} has no value")
-        k = index[expr]
-        return lambda v: v[k]
-    if expr.is_Rational:
-        c = rational_ball(expr)
-        return lambda v: c
-    if expr is sp.pi:
-        return lambda v: arb.pi()
-    if expr.is_Float:
-        c = arb(str(expr))  # decimal as written (exact Floats are rare: parse_expr gives Rationals)
-        return lambda v: c
-    if expr.is_Add or expr.is_Mul:
-        fs = [_compile(t, index) for t in expr.args]
-        if expr.is_Add:
-
-            def add(v):
-                r = fs[0](v)
-                for f in fs[1:]:
-                    r = r + f(v)
-                return r
-
-            return add
-
-        def mul(v):
-            r = fs[0](v)
-            for f in fs[1:]:
-                r = r * f(v)
-            return r
-
-        return mul
-    if expr.is_Pow:
-        fb, e = _compile(expr.base, index), expr.exp
-        return lambda v: _pow(fb(v), e)
-    for head, fn in _UNARY.items():
-        if isinstance(expr, head):
-            f0 = _compile(expr.args[0], index)
-            return lambda v: fn(f0(v))
-    raise ValueError(f"no ball rule for {type(expr).__name__} in {expr}")
+def _ipow(b, n: int):
+    r = (_abs(b) if n % 2 == 0 and not isinstance(b, TM) else b) ** abs(n)
+    return 1 / r if n < 0 else r
 
 
-def compile_arb(exprs: Sequence[sp.Expr], symbols: Sequence[sp.Symbol]) -> Callable[..., list[arb]]:
-    """``f(*balls) -> [ball enclosing expr_k over the input balls]`` for each expression.
+def _constant(e: sp.Expr) -> arb:
+    if e.is_Rational:
+        return rational_ball(e)
+    if e.is_Float:
+        return hull(exact_ball(sp.Rational(e)), arb(str(e)))
+    if e is sp.pi:
+        return arb.pi()
+    if e is sp.E:
+        return arb(1).exp()
+    raise NoBallRule(f"unsupported constant {e}")
 
-    Common subexpressions are shared (sympy ``cse``), so each is evaluated once per call.
+
+def _pow_rule(fb, x: sp.Expr, build):
+    if x.is_Integer:
+        n = int(x)
+        return lambda v: _ipow(fb(v), n)
+    if x.is_Rational and x.q == 2:
+        p = int(x.p)
+        return lambda v: _ipow(_SQRT(fb(v)), p)
+    if x.is_Rational:
+        q = fmpq(int(x.p), int(x.q))
+        return lambda v: _no_tm(fb(v)) ** q
+    fe = build(x)
+    return lambda v: UNARY[sp.exp](fe(v) * UNARY[sp.log](fb(v)))
+
+
+def _no_tm(a):
+    if isinstance(a, TM):
+        raise NoBallRule("rational power of a Taylor model")
+    return a
+
+
+def _fold(parts, op):
+    def f(v):
+        r = parts[0](v)
+        for g in parts[1:]:
+            r = op(r, g(v))
+        return r
+
+    return f
+
+
+def _cond(c, build):
+    """Three-valued truth of a Piecewise condition over balls: True, False or None."""
+    if c is sp.true or c is sp.false:
+        val = c is sp.true
+        return lambda v: val
+    if isinstance(c, sp.And | sp.Or):
+        parts, is_and = [_cond(x, build) for x in c.args], isinstance(c, sp.And)
+
+        def junction(v):
+            vals = [p(v) for p in parts]
+            if is_and:
+                return False if False in vals else (True if all(x is True for x in vals) else None)
+            return True if True in vals else (False if all(x is False for x in vals) else None)
+
+        return junction
+    if isinstance(c, sp.Not):
+        inner = _cond(c.args[0], build)
+        return lambda v: None if inner(v) is None else not inner(v)
+    if isinstance(c, sp.StrictLessThan | sp.LessThan | sp.StrictGreaterThan | sp.GreaterThan):
+        diff = build(c.lhs - c.rhs)
+        sgn = 1 if isinstance(c, sp.StrictLessThan | sp.LessThan) else -1
+        strict = isinstance(c, sp.StrictLessThan | sp.StrictGreaterThan)
+
+        def rel(v):
+            d = _no_tm(diff(v)) * sgn  # the condition is d < 0 (strict) or d <= 0
+            if (d < 0) if strict else (d <= 0):
+                return True
+            if (d >= 0) if strict else (d > 0):
+                return False
+            return None
+
+        return rel
+    raise NoBallRule(f"unsupported condition {c}")
+
+
+def _piecewise(branches):
+    def f(v):
+        hit = None
+        for fe, fc in branches:
+            c = fc(v)
+            if c is False:
+                continue
+            val = fe(v)
+            hit = val if hit is None else hull(hit, val)
+            if c is True:
+                return hit
+        return hit if hit is not None else arb("nan")
+
+    return f
+
+
+def _compiler(index: dict, taylor: bool):
+    memo: dict = {}
+
+    def build(e):
+        if e in memo:
+            return memo[e]
+        if e in index:
+            k = index[e]
+            f = lambda v: v[k]  # noqa: E731
+        elif e.is_Symbol:
+            raise NoBallRule(f"free symbol {e} has no value")
+        elif e.is_Number or e in (sp.pi, sp.E):
+            c = _constant(e)
+            f = lambda v: c  # noqa: E731
+        elif e.is_Mul and e.args[0] == -1:
+            rest = build(sp.Mul(*e.args[1:]))
+            f = lambda v: -rest(v)  # noqa: E731
+        elif e.is_Add or e.is_Mul:
+            f = _fold([build(t) for t in e.args], (lambda a, b: a + b) if e.is_Add else _mul)
+        elif e.is_Pow:
+            if taylor and not (e.exp.is_Integer or (e.exp.is_Rational and e.exp.q == 2)):
+                raise NoBallRule(f"unsupported power for Taylor models: {e}")
+            f = _pow_rule(build(e.base), e.exp, build)
+        elif type(e) in UNARY:
+            fn = UNARY[type(e)]
+            if taylor and not fn.smooth:
+                raise NoBallRule(f"unsupported for Taylor models: {type(e).__name__} ({e})")
+            a0 = build(e.args[0])
+            f = lambda v: fn(a0(v))  # noqa: E731
+        elif taylor:
+            raise NoBallRule(f"unsupported for Taylor models: {type(e).__name__} ({e})")
+        elif isinstance(e, sp.Min | sp.Max):
+            op = arb.min if isinstance(e, sp.Min) else arb.max
+            f = _fold([build(t) for t in e.args], op)
+        elif isinstance(e, sp.Piecewise):
+            f = _piecewise([(build(x), _cond(c, build)) for x, c in e.args])
+        elif hasattr(type(e), "arb_eval"):
+            parts, fn = [build(t) for t in e.args], type(e).arb_eval
+            f = lambda v: fn(*(p(v) for p in parts))  # noqa: E731
+        else:
+            raise NoBallRule(f"no ball rule for {type(e).__name__} in {sp.sstr(e)[:80]}")
+        memo[e] = f
+        return f
+
+    return build
+
+
+def _mul(a, b):
+    return a * b
+
+
+def compile_arb(
+    exprs: Sequence[sp.Expr], symbols: Sequence[sp.Basic], *, taylor: bool = False
+) -> Callable[..., list]:
+    """``f(*balls) -> [enclosure of expr_k over the input balls]`` for each expression.
+
+    ``symbols`` may be symbols or other atoms (e.g. applied undefined functions). Common
+    subexpressions are shared (sympy ``cse``), so each is evaluated once per call. With
+    ``taylor=True`` the result also runs on Taylor models, and a non-smooth construct is
+    refused here (:class:`NoBallRule`, a ``ValueError``).
     """
     index = {s: k for k, s in enumerate(symbols)}
-    repl, reduced = sp.cse([sp.sympify(e) for e in exprs])
+    repl, reduced = sp.cse([sp.sympify(e) for e in exprs], symbols=sp.numbered_symbols("_c"))
     steps = []
     for sym, sub in repl:
-        steps.append(_compile(sub, index))
+        steps.append(_compiler(dict(index), taylor)(sub))
         index[sym] = len(index)
-    outs = [_compile(e, index) for e in reduced]
+    build = _compiler(index, taylor)
+    outs = [build(e) for e in reduced]
 
-    def evaluate(*values: arb) -> list[arb]:
+    def evaluate(*values) -> list:
         v = list(values)
         for f in steps:
             v.append(f(v))
@@ -209,58 +373,22 @@ def compile_arb(exprs: Sequence[sp.Expr], symbols: Sequence[sp.Symbol]) -> Calla
     return evaluate
 
 
-def _ordered_pieces(expr: sp.Expr, X: sp.Symbol):
-    """Pieces of ``Piecewise((e1, X < c1), (e2, X <= c2), ..., (ek, True))`` with c1 <= c2 <= ...
+def compile_expr(expr: sp.Expr, symbols: Sequence[sp.Basic]) -> Callable[..., arb]:
+    """One expression: ``f(*balls) -> ball`` (no cse; see :func:`compile_arb` for the rules)."""
+    f = _compiler({s: k for k, s in enumerate(symbols)}, False)(sp.sympify(expr))
+    return lambda *values: f(values)
 
-    The built-in saturations (44)-(46) have this form; reading it directly avoids sympy's slow
-    set solving. Returns ``None`` for any other shape.
-    """
-    if not isinstance(expr, sp.Piecewise):
-        return None
-    out, lo = [], -sp.oo
-    for e, cond in expr.args:
-        if cond is sp.true:
-            out.append((e, lo, sp.oo))
-            return out
-        if not (
-            isinstance(cond, (sp.StrictLessThan, sp.LessThan))
-            and cond.lhs == X
-            and cond.rhs.is_Rational
-            and (lo == -sp.oo or cond.rhs >= lo)
-        ):
-            return None
-        out.append((e, lo, cond.rhs))
-        lo = cond.rhs
-    return None
+
+def exact_ball(r) -> arb:
+    """A ball holding the exact rational ``r`` (sympy Rational, Fraction or int)."""
+    r = sp.Rational(r)
+    return arb(fmpq(int(r.p), int(r.q)))
 
 
 def gsf_arb(gsf) -> Callable[[arb], arb]:
-    """Enclosure of a saturation function (:class:`fpc_verify.model.saturation.GSF`) over a ball.
+    """Enclosure of a saturation function (:class:`fpc_verify.model.saturation.GSF`) over a ball,
+    compiled from its one definition (``gsf.expr``) by the one compiler."""
+    from fpc_verify.model.saturation import X
 
-    Each analytic piece is compiled; a ball that meets several pieces gets the hull of their
-    enclosures (sound: sigma is continuous and every point's value is given by one of the pieces
-    whose closed interval contains it).
-    """
-    X = next(iter(gsf.expr.free_symbols))
-    raw = _ordered_pieces(gsf.expr, X)
-    if raw is None:
-        raw = [(p.expr, p.lo, p.hi) for p in gsf.pieces]
-    pieces = [
-        (
-            _compile(e, {X: 0}),
-            None if lo == -sp.oo else rational_ball(lo),
-            None if hi == sp.oo else rational_ball(hi),
-        )
-        for e, lo, hi in raw
-    ]
-
-    def evaluate(a: arb) -> arb:
-        out = None
-        for f, lo, hi in pieces:
-            if (lo is not None and a < lo) or (hi is not None and a > hi):
-                continue
-            r = f([a])
-            out = r if out is None else hull(out, r)
-        return out
-
-    return evaluate
+    f = compile_expr(gsf.expr, [X])
+    return lambda a: f(a)

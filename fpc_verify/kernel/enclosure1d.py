@@ -24,14 +24,15 @@ from fractions import Fraction
 import sympy as sp
 from flint import arb, fmpq
 
+from fpc_verify.kernel.arb import NoBallRule, compile_expr
 from fpc_verify.model.saturation import X
 
 _Y = sp.Symbol("y", positive=True)
 MAX_BOXES = 3000
 
 
-class NotEnclosable(Exception):
-    """The expression uses a construct with no ball-arithmetic rule here."""
+#: No ball rule for a construct (the one compiler's error; see :mod:`fpc_verify.kernel.arb`).
+NotEnclosable = NoBallRule
 
 
 def to_fmpq(q: sp.Rational | Fraction | int) -> fmpq:
@@ -71,157 +72,13 @@ def box(lo: fmpq, hi: fmpq) -> arb:
     return b
 
 
-def _abs(a: arb) -> arb:
-    if a >= 0:
-        return a
-    if a <= 0:
-        return -a
-    return hull(arb(0), a.abs_upper())
-
-
-def _sign(a: arb) -> arb:
-    if a > 0:
-        return arb(1)
-    if a < 0:
-        return arb(-1)
-    if a.is_exact() and a.is_zero():
-        return arb(0)
-    lo = arb(0) if a >= 0 else arb(-1)
-    hi = arb(0) if a <= 0 else arb(1)
-    return hull(lo, hi)
-
-
-def _pow(b: arb, e: sp.Expr) -> arb:
-    if e.is_Integer:
-        n = int(e)
-        base = _abs(b) if n % 2 == 0 else b
-        r = base ** abs(n)
-        return 1 / r if n < 0 else r
-    if e.is_Rational and e.q == 2:
-        r = b.sqrt() ** abs(int(e.p))
-        return 1 / r if e.p < 0 else r
-    if e.is_Rational:
-        return b ** to_fmpq(e)
-    raise NotEnclosable(f"power with exponent {e}")
-
-
-_UNARY = {
-    sp.sin: arb.sin,
-    sp.cos: arb.cos,
-    sp.tan: arb.tan,
-    sp.exp: arb.exp,
-    sp.log: arb.log,
-    sp.tanh: arb.tanh,
-    sp.sinh: arb.sinh,
-    sp.cosh: arb.cosh,
-    sp.atan: arb.atan,
-    sp.sech: lambda a: 1 / a.cosh(),
-    sp.Abs: _abs,
-    sp.sign: _sign,
-}
-
-
 def compile_arb(expr: sp.Expr, var: sp.Symbol = X) -> Callable[[arb], arb]:
-    """A function mapping a ball for ``var`` to a ball enclosing ``expr`` over it."""
-    if expr == var:
-        return lambda a: a
-    if expr.is_Rational:
-        c = to_fmpq(expr)
-        return lambda a: arb(c)
-    if expr is sp.pi:
-        return lambda a: arb.pi()
-    if expr is sp.E:
-        return lambda a: arb(1).exp()
-    if expr.is_Mul and expr.args[0] == -1:  # exact negation: keeps a clipped ball clipped
-        rest = compile_arb(sp.Mul(*expr.args[1:]), var)
-        return lambda a: -rest(a)
-    if expr.is_Add or expr.is_Mul:
-        fs = [compile_arb(t, var) for t in expr.args]
-        if expr.is_Add:
-            return lambda a: sum((f(a) for f in fs[1:]), fs[0](a))
+    """A function mapping a ball for ``var`` to a ball enclosing ``expr`` over it.
 
-        def mul(a):
-            r = fs[0](a)
-            for f in fs[1:]:
-                r = r * f(a)
-            return r
-
-        return mul
-    if expr.is_Pow:
-        fb = compile_arb(expr.base, var)
-        if not expr.exp.is_Rational:
-            fe = compile_arb(expr.exp, var)
-            return lambda a: (fe(a) * fb(a).log()).exp()
-        return lambda a: _pow(fb(a), expr.exp)
-    if isinstance(expr, sp.Min | sp.Max):
-        fs = [compile_arb(t, var) for t in expr.args]
-        op = arb.min if isinstance(expr, sp.Min) else arb.max
-
-        def minmax(a):
-            r = fs[0](a)
-            for f in fs[1:]:
-                r = op(r, f(a))
-            return r
-
-        return minmax
-    if isinstance(expr, sp.Piecewise):
-        branches = [(compile_arb(e, var), _compile_cond(c, var)) for e, c in expr.args]
-
-        def piecewise(a):
-            hit = None
-            for fe, fc in branches:
-                cond = fc(a)
-                if cond is False:
-                    continue
-                v = fe(a)
-                hit = v if hit is None else hull(hit, v)
-                if cond is True:
-                    return hit
-            return hit if hit is not None else arb("nan")
-
-        return piecewise
-    for head, fn in _UNARY.items():
-        if isinstance(expr, head):
-            f0 = compile_arb(expr.args[0], var)
-            return lambda a: fn(f0(a))
-    raise NotEnclosable(f"no ball rule for {type(expr).__name__} in {expr}")
-
-
-def _compile_cond(cond, var: sp.Symbol) -> Callable[[arb], bool | None]:
-    """Three-valued truth of a Piecewise condition over a ball: True, False or None (both)."""
-    if cond is sp.true:
-        return lambda a: True
-    if cond is sp.false:
-        return lambda a: False
-    if isinstance(cond, sp.And | sp.Or):
-        parts = [_compile_cond(c, var) for c in cond.args]
-        is_and = isinstance(cond, sp.And)
-
-        def junction(a):
-            vals = [p(a) for p in parts]
-            if is_and:
-                return False if False in vals else (True if all(v is True for v in vals) else None)
-            return True if True in vals else (False if all(v is False for v in vals) else None)
-
-        return junction
-    if isinstance(cond, sp.Not):
-        inner = _compile_cond(cond.args[0], var)
-        return lambda a: None if inner(a) is None else not inner(a)
-    if isinstance(cond, sp.StrictLessThan | sp.LessThan | sp.StrictGreaterThan | sp.GreaterThan):
-        diff = compile_arb(cond.lhs - cond.rhs, var)
-        sign = 1 if isinstance(cond, sp.StrictLessThan | sp.LessThan) else -1
-        strict = isinstance(cond, sp.StrictLessThan | sp.StrictGreaterThan)
-
-        def rel(a):
-            d = sign * diff(a)  # the condition is d < 0 (strict) or d <= 0
-            if (d < 0) if strict else (d <= 0):
-                return True
-            if (d >= 0) if strict else (d > 0):
-                return False
-            return None
-
-        return rel
-    raise NotEnclosable(f"no ball rule for condition {cond}")
+    The package's one compiler (:func:`fpc_verify.kernel.arb.compile_expr`) with one variable.
+    """
+    f = compile_expr(sp.sympify(expr), [var])
+    return lambda a: f(a)
 
 
 def at_point(expr: sp.Expr, q: sp.Expr) -> arb | None:

@@ -32,6 +32,7 @@ import flint
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
+from fpc_verify.kernel.arb import NoBallRule, compile_expr
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 
 # --------------------------------------------------------------------------------------------
@@ -66,115 +67,19 @@ def to_arb(value) -> flint.arb:
     return arb_compile(value, [])()  # an exact irrational constant such as 2*sqrt(2)
 
 
-class ArbUndefined(ValueError):
-    """The expression cannot be enclosed (e.g. ``sign`` of a ball containing 0)."""
-
-
-def _arb_sign(x: flint.arb) -> flint.arb:
-    if x > 0:
-        return flint.arb(1)
-    if x < 0:
-        return flint.arb(-1)
-    if x.is_zero():
-        return flint.arb(0)
-    raise ArbUndefined("sign of a ball containing 0")
-
-
-_ARB_FUNCS: dict[type, Callable] = {
-    sp.sin: lambda a: a.sin(),
-    sp.cos: lambda a: a.cos(),
-    sp.tan: lambda a: a.tan(),
-    sp.tanh: lambda a: a.tanh(),
-    sp.exp: lambda a: a.exp(),
-    sp.log: lambda a: a.log(),
-    sp.atan: lambda a: a.atan(),
-    sp.Abs: lambda a: abs(a),
-    sp.sign: _arb_sign,
-}
+#: The expression cannot be enclosed (the one compiler's error, :mod:`fpc_verify.kernel.arb`).
+ArbUndefined = NoBallRule
 
 
 def arb_compile(expr: sp.Basic, args: Sequence[sp.Basic]) -> Callable[..., flint.arb]:
     """Compile ``expr`` once into ``f(*balls) -> arb`` enclosing its value over the balls.
 
     ``args`` are the symbols (or atoms, e.g. applied undefined functions) given values at call
-    time. A function class with a static ``arb_eval(*balls)`` method (e.g. a concrete saturation)
-    is evaluated by that method. The enclosure is rigorous: the true value lies in the ball.
+    time. The package's one compiler (:func:`fpc_verify.kernel.arb.compile_expr`): a function
+    class with a static ``arb_eval(*balls)`` method (e.g. a concrete saturation) is evaluated
+    by that method. The enclosure is rigorous: the true value lies in the ball.
     """
-    index = {a: i for i, a in enumerate(args)}
-    memo: dict[sp.Basic, Callable] = {}
-
-    def build(e: sp.Basic) -> Callable:
-        if e in memo:
-            return memo[e]
-        if e in index:
-            i = index[e]
-            f = lambda v, i=i: v[i]  # noqa: E731
-        elif e.is_Rational:
-            c = to_arb(e)
-            f = lambda v, c=c: c  # noqa: E731
-        elif e.is_Float:
-            c = to_arb(sp.Rational(str(e)))
-            f = lambda v, c=c: c  # noqa: E731
-        elif e is sp.pi:
-            f = lambda v: flint.arb.pi()  # noqa: E731
-        elif e is sp.E:
-            f = lambda v: flint.arb(1).exp()  # noqa: E731
-        elif e.is_Add or e.is_Mul:
-            parts = [build(a) for a in e.args]
-            if e.is_Add:
-
-                def f(v, parts=parts):
-                    acc = parts[0](v)
-                    for p in parts[1:]:
-                        acc = acc + p(v)
-                    return acc
-            else:
-
-                def f(v, parts=parts):
-                    acc = parts[0](v)
-                    for p in parts[1:]:
-                        acc = acc * p(v)
-                    return acc
-        elif e.is_Pow:
-            b, x = build(e.base), e.exp
-            if x.is_Integer:
-                n = int(x)
-                f = (
-                    (lambda v, b=b, n=n: b(v) ** n)
-                    if n >= 0
-                    else (lambda v, b=b, n=n: 1 / b(v) ** (-n))
-                )
-            elif x == sp.Rational(1, 2):
-                f = lambda v, b=b: b(v).sqrt()  # noqa: E731
-            elif x == -sp.Rational(1, 2):
-                f = lambda v, b=b: b(v).rsqrt()  # noqa: E731
-            else:
-                xe = build(x)
-                f = lambda v, b=b, xe=xe: (xe(v) * b(v).log()).exp()  # noqa: E731
-        elif hasattr(type(e), "arb_eval"):
-            parts = [build(a) for a in e.args]
-            fn = type(e).arb_eval
-            f = lambda v, parts=parts, fn=fn: fn(*(p(v) for p in parts))  # noqa: E731
-        elif type(e) in _ARB_FUNCS:
-            a, fn = build(e.args[0]), _ARB_FUNCS[type(e)]
-            f = lambda v, a=a, fn=fn: fn(a(v))  # noqa: E731
-        elif isinstance(e, (sp.Min, sp.Max)):
-            parts = [build(a) for a in e.args]
-            pick = "min" if isinstance(e, sp.Min) else "max"
-
-            def f(v, parts=parts, pick=pick):
-                vals = [p(v) for p in parts]
-                acc = vals[0]
-                for w in vals[1:]:
-                    acc = acc.min(w) if pick == "min" else acc.max(w)
-                return acc
-        else:
-            raise ArbUndefined(f"no enclosure for {type(e).__name__}: {sp.sstr(e)[:80]}")
-        memo[e] = f
-        return f
-
-    root = build(sp.sympify(expr))
-    return lambda *vals: root(vals)
+    return compile_expr(expr, args)
 
 
 # --------------------------------------------------------------------------------------------
