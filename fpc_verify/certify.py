@@ -53,12 +53,11 @@ from fpc_verify.kernel.arb import (
     mid_float,
     rational_ball,
 )
+from fpc_verify.kernel.krawczyk import recheck as recheck_equilibrium
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED
 from fpc_verify.model.saturation import make_saturation
 from fpc_verify.paper.conditions import conditions_for
 from fpc_verify.paper.env_range import WorkspaceImage, force_law
-from fpc_verify.paper.equilibrium import locate
-from fpc_verify.paper.equilibrium import recheck as recheck_equilibrium
 from fpc_verify.paper.statement import statement
 
 CERTIFIED, NOT_CERTIFIED, NOT_APPLICABLE = "certified", "not certified", "not applicable"
@@ -378,11 +377,12 @@ def certify(
         eq = None
         if env.kind == "spring":
             stored = (given or {}).get("equilibrium")
-            eq = (
-                locate(scenario, image)
-                if given is None or stored is None
-                else recheck_equilibrium(scenario, image, stored)
-            )
+            if given is None:
+                from fpc_verify.paper.equilibrium import locate  # the search for (17)
+
+                eq = locate(scenario, image)
+            elif stored is not None:  # re-verified; nothing is searched for in given mode
+                eq = recheck_equilibrium(scenario, image, stored)
         sdp = None
         if env.kind == "spring":
             cs = sdp_constants(Q_iv, iv)

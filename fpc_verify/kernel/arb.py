@@ -278,7 +278,51 @@ def _cond(c, build):
     raise NoBallRule(f"unsupported condition {c}")
 
 
-def _piecewise(branches):
+def _regions(args, index) -> tuple | None:
+    """``Piecewise((e1, x < c1), (e2, x <= c2), ..., (ek, True))`` with c1 <= c2 <= ... (the
+    shape of the saturations (44)-(46)): the variable's position in ``index`` and each branch's
+    closed interval [lo, hi] of x (None = unbounded); None for any other shape."""
+    var, lo, out = None, None, []
+    for _, c in args:
+        if c is sp.true:
+            return index[var], out + [(lo, None)]
+        if not (
+            isinstance(c, sp.StrictLessThan | sp.LessThan)
+            and c.lhs in index
+            and c.rhs.is_Rational
+            and var in (None, c.lhs)
+            and (lo is None or c.rhs >= lo)
+        ):
+            return None
+        var = c.lhs
+        out.append((lo, c.rhs))
+        lo = c.rhs
+    return None
+
+
+def _clip(a: arb, lo: arb | None, hi: arb | None) -> arb | None:
+    """The ball ``a`` intersected with [lo, hi], or None when they are disjoint."""
+    x = a.lower() if lo is None else a.lower().max(lo)
+    y = a.upper() if hi is None else a.upper().min(hi)
+    return None if x > y else x.union(y)
+
+
+def _piecewise(branches, regions):
+    if regions is not None:  # evaluate each branch on the part of the ball it covers
+        k, bounds = regions
+        ends = [tuple(None if e is None else rational_ball(e) for e in b) for b in bounds]
+
+        def clipped(v):
+            hit = None
+            for (fe, _), (lo, hi) in zip(branches, ends, strict=True):
+                z = _clip(_no_tm(v[k]), lo, hi)
+                if z is not None:
+                    val = fe([*v[:k], z, *v[k + 1 :]])
+                    hit = val if hit is None else hull(hit, val)
+            return hit
+
+        return clipped
+
     def f(v):
         hit = None
         for fe, fc in branches:
@@ -329,7 +373,8 @@ def _compiler(index: dict, taylor: bool):
             op = arb.min if isinstance(e, sp.Min) else arb.max
             f = _fold([build(t) for t in e.args], op)
         elif isinstance(e, sp.Piecewise):
-            f = _piecewise([(build(x), _cond(c, build)) for x, c in e.args])
+            branches = [(build(x), _cond(c, build)) for x, c in e.args]
+            f = _piecewise(branches, _regions(e.args, index))
         elif hasattr(type(e), "arb_eval"):
             parts, fn = [build(t) for t in e.args], type(e).arb_eval
             f = lambda v: fn(*(p(v) for p in parts))  # noqa: E731
@@ -392,3 +437,43 @@ def gsf_arb(gsf) -> Callable[[arb], arb]:
 
     f = compile_expr(gsf.expr, [X])
     return lambda a: f(a)
+
+
+_SATURATIONS: dict[tuple, tuple] = {}
+
+
+def saturation_arb(kind: str, L, M) -> tuple[Callable[[arb], arb], Callable[[arb], arb]]:
+    """(sigma, D sigma) of a built-in saturation over balls, for exact ``L``, ``M``.
+
+    Compiled from the one definition, :func:`fpc_verify.model.saturation.sigma_expr` ((44),
+    (45)-(46)), and its sympy derivative; each branch is evaluated on the part of the ball it
+    covers, so a ball across a breakpoint gets the hull of both sides.
+    """
+    from fpc_verify.model.saturation import X, sigma_expr
+
+    key = (kind, sp.Rational(L), sp.Rational(M))
+    if key not in _SATURATIONS:
+        e = sigma_expr(kind, X, key[1], key[2])
+        f, df = compile_expr(e, [X]), compile_expr(sp.diff(e, X), [X])
+        _SATURATIONS[key] = (lambda a: f(a), lambda a: df(a))
+    return _SATURATIONS[key]
+
+
+def sigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
+    """sigma_s(y; L, M) of (45)-(46) over a ball (see :func:`saturation_arb`)."""
+    return saturation_arb("sigma_s", L, M)[0](y)
+
+
+def dsigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
+    """sigma_s'(y; L, M) over a ball (both one-sided derivatives at +-L)."""
+    return saturation_arb("sigma_s", L, M)[1](y)
+
+
+def sigma_h_arb(y, M=1):
+    """sigma_h(y; M) of (44) over a ball."""
+    return saturation_arb("sigma_h", M, M)[0](y)
+
+
+def dsigma_h_arb(y, M=1):
+    """D sigma_h(y; M) over a ball ([0, 1] at +-M, where the one-sided derivatives differ)."""
+    return saturation_arb("sigma_h", M, M)[1](y)

@@ -25,6 +25,7 @@ from fractions import Fraction
 import flint
 import sympy as sp
 
+from fpc_verify.kernel.arb import dsigma_h_arb, dsigma_s_arb, sigma_h_arb, sigma_s_arb
 from fpc_verify.kernel.identities import arb_compile
 
 HALF = sp.Rational(1, 2)
@@ -54,36 +55,6 @@ def _pieces(y: flint.arb, pieces) -> flint.arb:
     return out
 
 
-def _s_out(z, sgn, L, M):
-    return sgn * L + (M - L) * ((z - sgn * L) / (M - L)).tanh()
-
-
-def sigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
-    """sigma_s(y; L, M) of (45)-(46)."""
-    L, M = flint.fmpq(L.numerator, L.denominator), flint.fmpq(M.numerator, M.denominator)
-    return _pieces(
-        y,
-        [
-            (None, -L, lambda z: _s_out(z, -1, L, M)),
-            (-L, L, lambda z: z),
-            (L, None, lambda z: _s_out(z, 1, L, M)),
-        ],
-    )
-
-
-def dsigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
-    L, M = flint.fmpq(L.numerator, L.denominator), flint.fmpq(M.numerator, M.denominator)
-    out = lambda z, s: 1 - ((z - s * L) / (M - L)).tanh() ** 2  # noqa: E731
-    return _pieces(
-        y,
-        [
-            (None, -L, lambda z: out(z, -1)),
-            (-L, L, lambda z: flint.arb(1) + 0 * z),
-            (L, None, lambda z: out(z, 1)),
-        ],
-    )
-
-
 def prim_sigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
     """int_0^y sigma_s: y^2/2 inside, L^2/2 + L(|y|-L) + (M-L)^2 log cosh((|y|-L)/(M-L)) outside."""
     L, M = flint.fmpq(L.numerator, L.denominator), flint.fmpq(M.numerator, M.denominator)
@@ -93,23 +64,6 @@ def prim_sigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
         return L * L / 2 + L * a + (M - L) ** 2 * (a / (M - L)).cosh().log()
 
     return _pieces(y, [(None, -L, out), (-L, L, lambda z: z * z / 2), (L, None, out)])
-
-
-def sigma_h_arb(y, M=1):
-    return _pieces(
-        y,
-        [
-            (None, -M, lambda z: flint.arb(-M) + 0 * z),
-            (-M, M, lambda z: z),
-            (M, None, lambda z: flint.arb(M) + 0 * z),
-        ],
-    )
-
-
-def dsigma_h_arb(y, M=1):
-    return _pieces(
-        y, [(None, -M, lambda z: 0 * z), (-M, M, lambda z: 0 * z + 1), (M, None, lambda z: 0 * z)]
-    )
 
 
 def prim_sigma_h_arb(y, M=1):
