@@ -21,8 +21,10 @@ from fpc_verify.errors import InputError
 from fpc_verify.limits import LIMITS, exceeded, limit
 
 
-def read_text_limited(path: str | Path, limit_name: str = "max_toml_bytes", what: str = "") -> str:
-    """The text of a regular UTF-8 file of at most ``limit(limit_name)`` bytes.
+def read_bytes_limited(
+    path: str | Path, limit_name: str = "max_toml_bytes", what: str = ""
+) -> bytes:
+    """The bytes of a regular file of at most ``limit(limit_name)`` bytes.
 
     Parameters
     ----------
@@ -36,7 +38,7 @@ def read_text_limited(path: str | Path, limit_name: str = "max_toml_bytes", what
     Raises
     ------
     InputError
-        Missing, not a regular file, unreadable, too large, or not UTF-8.
+        Missing, not a regular file, unreadable, or too large.
     """
     src = str(path)
     size_limit = int(LIMITS[limit_name].value)
@@ -69,6 +71,14 @@ def read_text_limited(path: str | Path, limit_name: str = "max_toml_bytes", what
             os.close(fd)
     if len(data) > size_limit:
         raise exceeded(src, what, "file is larger than allowed", limit_name)
+    return data
+
+
+def read_text_limited(path: str | Path, limit_name: str = "max_toml_bytes", what: str = "") -> str:
+    """The text of a regular UTF-8 file of at most ``limit(limit_name)`` bytes
+    (:func:`read_bytes_limited`, then UTF-8 without NUL bytes)."""
+    src = str(path)
+    data = read_bytes_limited(path, limit_name, what)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:

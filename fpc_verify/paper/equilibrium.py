@@ -11,10 +11,10 @@ root that holds automatically (the two terms cancel). The inverse can fail to ex
 f_bar were independent of x_bar (no contact: f_e = 0), where sigma_Pj must reach
 |sigma_Fj(k_Fj f_dj)| < M_Pj.
 
-The root is enclosed by a float bisection checked in ball arithmetic (a sign change of phi_j);
-then q* with x(q*) = x* is found by Newton and proved unique in a small box Q by the Krawczyk
-test ``K(Q) = q~ - Y (x(q~) - X*) + (I - Y J(Q)) (Q - q~)`` inside the interior of Q, for every
-x* in the enclosure X*. Finally Q must lie inside the workspace W.
+Search here, proof in the kernel: :func:`numeric` is the one solver of (17) (floats; also the
+simulator's view, :func:`fpc_verify.sim.metrics.equilibrium`); :func:`locate` brackets its root,
+finds q* by Newton, and hands both to :func:`fpc_verify.kernel.krawczyk.verify` (a sign change
+of phi_j in ball arithmetic, then the Krawczyk test in a small box Q, then Q inside W).
 """
 
 from __future__ import annotations
@@ -26,92 +26,165 @@ import numpy as np
 import sympy as sp
 from flint import arb
 
-from fpc_verify.kernel.arb import ball, gsf_arb, interval
-from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
-from fpc_verify.model.saturation import make_saturation
+from fpc_verify.kernel.arb import interval
+from fpc_verify.kernel.krawczyk import (  # noqa: F401 (re-exported: the verified result)
+    Equilibrium,
+    ball_phi,
+    krawczyk,
+    outside_workspace,
+    recheck,
+    saturation_pair,
+    verify,
+)
 from fpc_verify.paper.env_range import BoxKinematics, WorkspaceImage
-
-
-@dataclass(frozen=True)
-class Equilibrium:
-    """Result of locating (17): status, x* and q* enclosures, evidence."""
-
-    status: str
-    x_lower: tuple[float, ...] | None
-    x_upper: tuple[float, ...] | None
-    q_lower: tuple[float, ...] | None
-    q_upper: tuple[float, ...] | None
-    q_star: tuple[float, ...] | None
-    unique_x: bool
-    margin: float  # rad: distance from Q to the boundary of W (negative: outside)
-    radius: float | None  # half-width of the Krawczyk box around q~
-    evidence: str
-
-    @classmethod
-    def unproved(cls, status, xl, xu, unique, radius, evidence, q_star=None) -> Equilibrium:
-        """A result with no proved enclosure of q* (so no margin to the workspace boundary)."""
-        q_star = None if q_star is None else tuple(q_star)
-        return cls(status, xl, xu, None, None, q_star, unique, -math.inf, radius, evidence)
-
-    def to_dict(self) -> dict:
-        out = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
-        out["margin"] = None if math.isinf(self.margin) else self.margin  # JSON has no inf
-        return out
-
-
-def _terms(gains, j: int):
-    sF = make_saturation(
-        gains.saturation["F"], gains.M_F[j], None if gains.L_F is None else gains.L_F[j]
-    )
-    sP = make_saturation(
-        gains.saturation["P"], gains.M_P[j], None if gains.L_P is None else gains.L_P[j]
-    )
-    return sF, sP
 
 
 def phi_functions(scenario, j: int):
     """(float phi_j, ball phi_j, strictly increasing?) for task coordinate j."""
     g, env, tg = scenario.gains, scenario.environment, scenario.targets
-    sF, sP = _terms(g, j)
+    sF, sP = saturation_pair(g, j)
     kF, kP, ke = g.K_F[j], g.K_P[j], env.K_e[j]
     xe, xd, fd = env.x_e[j], tg.x_d[j], tg.f_d_eq1[j]
 
     def f(xi: float) -> float:
         return float(sF(kF * (ke * (xi - xe) - fd)) + sP(kP * (xi - xd)))
 
-    aF, aP = gsf_arb(sF), gsf_arb(sP)
-    bkF, bkP, bke, bxe, bxd, bfd = (ball(v) for v in (kF, kP, ke, xe, xd, fd))
-
-    def fb(xi: arb) -> arb:
-        return aF(bkF * (bke * (xi - bxe) - bfd)) + aP(bkP * (xi - bxd))
-
-    strict = bool(sF.is_strictly_increasing) or bool(sP.is_strictly_increasing)
+    fb, strict = ball_phi(scenario, j)
     return f, fb, strict
 
 
+@dataclass(frozen=True)
+class NumericEquilibrium:
+    """The float solution of (17): x*, the environment force there, contact or not, a note."""
+
+    x: tuple[float, ...]
+    f_e: tuple[float, ...]
+    in_contact: bool
+    note: str
+
+
+def _gain_rows(scenario, gains: dict | None) -> dict[str, list[float]]:
+    g = scenario.gains
+    if gains is not None:
+        return {k: [float(v) for v in vals] for k, vals in gains.items()}
+    out = {}
+    for t in "PFE":
+        M = [float(v) for v in getattr(g, f"M_{t}")]
+        L = getattr(g, f"L_{t}")
+        out[f"M_{t}"], out[f"L_{t}"] = M, M if L is None else [float(v) for v in L]
+    out["K_P"], out["K_F"] = [float(v) for v in g.K_P], [float(v) for v in g.K_F]
+    return out
+
+
+def _bisect(f, lo: float, hi: float) -> float:
+    """A root of a nondecreasing ``f`` with f(lo) < 0 <= f(hi), to the last float bits."""
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def numeric(scenario, gains: dict | None = None) -> NumericEquilibrium | None:
+    """THE solver of (17), s_F(K_F f_bar*) = -s_P(K_P x_bar*), with f_e = f_e(x*) (floats).
+
+    ``gains`` (rows ``K_P, K_F, M_P, L_P, M_F, L_F``, e.g. one gain set of a batch) replaces the
+    scenario's. Spring (4)/(5): m scalar nondecreasing equations phi_j(x_j) = 0, each bracketed
+    and bisected. Plane: f_e = -k d n with depth d = -n.(x - p) >= 0; x*(d) follows
+    componentwise, and d solves the increasing d + n.(x*(d) - p) = 0. ``None`` when s_P cannot
+    balance s_F (|s_F| reaches M_P). :func:`locate` proves the spring's root in ball arithmetic.
+    """
+    from fpc_verify.model.saturation import numpy_sigma, sigma_inverse
+
+    g = _gain_rows(scenario, gains)
+    kind = scenario.gains.saturation
+    sat = {t: numpy_sigma(kind[t]) for t in "PF"}
+    f_d, x_d = list(scenario.targets.f_d_eq1), list(scenario.targets.x_d)
+    env, m = scenario.environment, len(x_d)
+    bound = [math.inf] * m if env.force_bound is None else list(env.force_bound)
+
+    def sF(j, z):
+        return float(sat["F"](g["K_F"][j] * z, g["L_F"][j], g["M_F"][j]))
+
+    def sP(j, z):
+        return float(sat["P"](g["K_P"][j] * z, g["L_P"][j], g["M_P"][j]))
+
+    if env.kind == "spring":
+        x, fe = [], []
+        for j in range(m):
+
+            def phi(xj, j=j):
+                f = min(max(env.K_e[j] * (xj - env.x_e[j]), -bound[j]), bound[j])
+                return sF(j, f - f_d[j]) + sP(j, xj - x_d[j])
+
+            w = 1.0 + abs(x_d[j]) + abs(env.x_e[j])
+            while (phi(x_d[j] - w) >= 0 or phi(x_d[j] + w) <= 0) and w < 1e6:
+                w *= 2
+            if phi(x_d[j] - w) >= 0 or phi(x_d[j] + w) <= 0:
+                return None
+            x.append(_bisect(phi, x_d[j] - w, x_d[j] + w))
+            fe.append(min(max(env.K_e[j] * (x[j] - env.x_e[j]), -bound[j]), bound[j]))
+        return NumericEquilibrium(
+            tuple(x), tuple(fe), True, "spring (4): equilibrium (17) solved componentwise"
+        )
+    n, p, k = list(env.normal), list(env.point), env.stiffness
+
+    def x_of(fe):
+        out = []
+        for j in range(m):
+            y = -sF(j, fe[j] - f_d[j])
+            z = sigma_inverse(kind["P"], y, g["L_P"][j], g["M_P"][j])
+            out.append(x_d[j] + z / g["K_P"][j] if z is not None else math.copysign(math.inf, y))
+        return out
+
+    def force(d):
+        lam = min([k * d] + [bound[j] / abs(n[j]) for j in range(m) if n[j] != 0])
+        return [-lam * v for v in n]
+
+    def gap(d):  # d + n.(x*(d) - p): increasing in d (nan if x* is infinite both ways)
+        x = x_of(force(d))
+        return d + sum(n[j] * (x[j] - p[j]) for j in range(m) if n[j] != 0)
+
+    x0 = x_of([0.0] * m)
+    outside = sum(n[j] * (x0[j] - p[j]) for j in range(m))
+    if all(map(math.isfinite, x0)) and outside >= 0:
+        note = "free-space equilibrium: (17) with f_e = 0 lies outside the plane"
+        return NumericEquilibrium(tuple(x0), (0.0,) * m, False, note)
+    lo, hi = 0.0, 1e-6
+    while not gap(hi) > 0:
+        if math.isnan(gap(hi)) or hi > 1e3:
+            return None
+        lo, hi = hi, 2 * hi
+    for _ in range(200):  # bisection: gap may be infinite at the ends of the bracket
+        mid = 0.5 * (lo + hi)
+        v = gap(mid)
+        if math.isnan(v):
+            return None
+        lo, hi = (mid, hi) if v < 0 else (lo, mid)
+        if hi - lo <= 1e-15 * max(hi, 1e-300):
+            break
+    d = 0.5 * (lo + hi)
+    fe = force(d)
+    x = x_of(fe)
+    if not all(map(math.isfinite, x)):
+        return None
+    note = f"in contact: depth {d:.6g} m, normal force {k * d:.6g} N"
+    return NumericEquilibrium(tuple(x), tuple(fe), True, note)
+
+
 def task_bracket(scenario) -> tuple[list[float], list[float]]:
-    """Float brackets [a_j, b_j] of each root of phi_j (search only; :func:`verify` proves them)."""
-    env, tg = scenario.environment, scenario.targets
+    """Brackets [a_j, b_j] of each root of phi_j around :func:`numeric`'s x* (checked in balls)."""
+    sol = numeric(scenario)
     lo_out, hi_out = [], []
     for j in range(scenario.m):
-        f, fb, _ = phi_functions(scenario, j)
-        span = 1.0 + abs(tg.x_d[j]) + abs(env.x_e[j])
-        lo, hi = -span, span
-        while f(lo) >= 0:
-            lo *= 2
-        while f(hi) <= 0:
-            hi *= 2
-        for _ in range(200):
-            mid = 0.5 * (lo + hi)
-            if f(mid) < 0:
-                lo = mid
-            else:
-                hi = mid
-        delta = 1e-12 * (1.0 + abs(lo))
-        a, b = lo - delta, hi + delta
+        _, fb, _ = phi_functions(scenario, j)
+        xj = sol.x[j] if sol is not None else 0.0
+        delta = 1e-12 * (1.0 + abs(xj))
+        a, b = xj - delta, xj + delta
         while not (fb(arb(a)) < 0 and fb(arb(b)) > 0) and delta < 1.0:
             delta *= 10
-            a, b = lo - delta, hi + delta
+            a, b = xj - delta, xj + delta
         lo_out.append(a)
         hi_out.append(b)
     return lo_out, hi_out
@@ -146,100 +219,6 @@ def _newton(kin_num, x_star: np.ndarray, q0: np.ndarray) -> np.ndarray | None:
     return q if np.linalg.norm(kin_num.x(q) - x_star) < 1e-11 else None
 
 
-def krawczyk(kin: BoxKinematics, X: list[arb], q_t: list[float], r: float) -> bool:
-    """True if every x* in X has exactly one q in the box q_t +- r with x(q) = x*."""
-    n = kin.n
-    Q = [interval(v - r, v + r) for v in q_t]
-    qt = [arb(v) for v in q_t]
-    Jt = np.array([[float(e.mid()) for e in row] for row in kin.J(qt)])
-    try:
-        Y = np.linalg.inv(Jt)
-    except np.linalg.LinAlgError:
-        return False
-    Ya = [[arb(float(Y[i, k])) for k in range(n)] for i in range(n)]
-    fx = [a - b for a, b in zip(kin.x(qt), X, strict=True)]
-    JQ = kin.J(Q)
-    for i in range(n):
-        k_i = qt[i] - sum((Ya[i][k] * fx[k] for k in range(n)), arb(0))
-        for l in range(n):
-            m_il = (arb(1) if i == l else arb(0)) - sum(
-                (Ya[i][k] * JQ[k][l] for k in range(n)), arb(0)
-            )
-            k_i = k_i + m_il * (Q[l] - qt[l])
-        if not Q[i].contains_interior(k_i):
-            return False
-    return True
-
-
-def _fmt(v) -> str:
-    return "[" + ", ".join(f"{x:.9g}" for x in v) + "]"
-
-
-def verify(
-    scenario,
-    kin: BoxKinematics,
-    a: list[float],
-    b: list[float],
-    q_star: list[float] | None,
-    radius: float | None,
-) -> Equilibrium:
-    """Check a proposed equilibrium: sign changes of phi_j in ball arithmetic, then Krawczyk.
-
-    Pure verification (no search): the same function re-checks a saved certificate.
-    """
-    W = scenario.workspace
-    signs, unique = [], True
-    for j in range(scenario.m):
-        _, fb, strict = phi_functions(scenario, j)
-        signs.append(fb(arb(a[j])) < 0 and fb(arb(b[j])) > 0)
-        unique = unique and strict
-    xl, xu = tuple(float(v) for v in a), tuple(float(v) for v in b)
-    where = f"x* in {_fmt(xl)}..{_fmt(xu)} (phi_j changes sign, ball arithmetic)"
-    if not all(signs):
-        return Equilibrium.unproved(
-            NOT_REFUTED,
-            xl,
-            xu,
-            unique,
-            radius,
-            f"no certified sign change of phi_j (17) in {_fmt(xl)}..{_fmt(xu)}",
-        )
-    if q_star is None or radius is None:
-        return Equilibrium.unproved(
-            NOT_REFUTED, xl, xu, unique, radius, where + "; no q* in W found"
-        )
-    X = [interval(lo, hi) for lo, hi in zip(a, b, strict=True)]
-    if not krawczyk(kin, X, list(q_star), radius):
-        return Equilibrium.unproved(
-            NOT_REFUTED,
-            xl,
-            xu,
-            unique,
-            radius,
-            where + f"; Krawczyk test failed at q~ = {_fmt(q_star)}",
-            q_star=q_star,
-        )
-    ql = tuple(v - radius for v in q_star)
-    qu = tuple(v + radius for v in q_star)
-    margin = min(
-        min(l_ - w[0] for l_, w in zip(ql, W, strict=True)),
-        min(w[1] - u for u, w in zip(qu, W, strict=True)),
-    )
-    status = PROVED if margin > 0 else NOT_REFUTED
-    ev = (
-        where
-        + f"; Krawczyk: exactly one q* in q~ +- {radius:g} rad, q~ = {_fmt(q_star)}, "
-        + ("inside" if margin > 0 else "not inside")
-        + f" W (margin {margin:.3g} rad)"
-        + (
-            ""
-            if unique
-            else "; x* not proved unique (neither sigma_F nor sigma_P strictly increasing)"
-        )
-    )
-    return Equilibrium(status, xl, xu, ql, qu, tuple(q_star), unique, margin, radius, ev)
-
-
 def locate(scenario, image: WorkspaceImage | None = None) -> Equilibrium:
     """Find (search) and prove (verify) the equilibrium (17) and its place in W."""
     W = scenario.workspace
@@ -260,7 +239,7 @@ def locate(scenario, image: WorkspaceImage | None = None) -> Equilibrium:
     if found is None:
         X = [interval(u, v) for u, v in zip(a, b, strict=True)]
         if image is not None and not image.may_contain(X):
-            return _outside_workspace(a, b)
+            return outside_workspace(a, b)
         return verify(scenario, kin, a, b, None, None)
     res = None
     for r in (1e-9, 1e-8, 1e-7, 1e-6, 1e-5):
@@ -268,26 +247,3 @@ def locate(scenario, image: WorkspaceImage | None = None) -> Equilibrium:
         if res.q_lower is not None:
             return res
     return res
-
-
-def _outside_workspace(a, b) -> Equilibrium:
-    """The refutation when the box holding x* misses every enclosure of x(W)."""
-    return Equilibrium.unproved(
-        REFUTED,
-        tuple(a),
-        tuple(b),
-        True,
-        None,
-        f"x* in {_fmt(a)}..{_fmt(b)} lies outside every enclosure "
-        "of x(W): the equilibrium (17) is not in the workspace",
-    )
-
-
-def recheck(scenario, image: WorkspaceImage, stored: dict) -> Equilibrium:
-    """Re-verify a saved :class:`Equilibrium` (its ``to_dict()``) without any search."""
-    a, b = list(stored["x_lower"]), list(stored["x_upper"])
-    if stored.get("q_star") is None and stored.get("status") == REFUTED:
-        X = [interval(u, v) for u, v in zip(a, b, strict=True)]
-        if not image.may_contain(X):
-            return _outside_workspace(a, b)
-    return verify(scenario, image.kin, a, b, stored.get("q_star"), stored.get("radius"))
