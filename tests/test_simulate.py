@@ -19,7 +19,7 @@ from fpc_verify.model.symbolic import NumericModel
 from fpc_verify.sim import codegen
 from fpc_verify.sim.metrics import sigma, supplied_energy, trajectory_metrics
 from fpc_verify.sim.reference import reference_run
-from fpc_verify.sim.simulate import SimOptions, simulate, simulate_batch
+from fpc_verify.sim.simulate import SimOptions, parameter_values, simulate, simulate_batch
 
 DATA = Path(__file__).parent / "data"
 ROBOTS = Path(__file__).parent.parent / "robots"
@@ -186,6 +186,7 @@ def test_generated_model_code_equals_the_sympy_model(robot):
     for _ in range(5):
         q, qd = rng.uniform(-3, 3, n), rng.uniform(-2, 2, n)
         w = np.zeros(mod.W_LEN)
+        mod.robot_consts(parameter_values(r), w)
         w[mod.W_YS : mod.W_YS + 2 * n] = np.concatenate([q, qd])
         w[mod.W_SN : mod.W_SN + n], w[mod.W_CS : mod.W_CS + n] = np.sin(q), np.cos(q)
         mod.robot_plant(w)
@@ -199,7 +200,7 @@ def test_generated_model_code_equals_the_sympy_model(robot):
         assert np.allclose(x, num.x(q), rtol=1e-12, atol=1e-13)
         assert np.allclose(J, num.J(q), rtol=1e-12, atol=1e-13)
         g = np.zeros(n)
-        mod.robot_grav(q, g)
+        mod.robot_grav(w, q, g)
         assert np.allclose(g, num.g(q), rtol=1e-12, atol=1e-12)
 
 

@@ -19,6 +19,7 @@ import importlib.util
 import os
 import sys
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from types import ModuleType
 
@@ -38,6 +39,8 @@ import numba
 
 N = {n}
 M = {m}
+NP = {np}  # robot parameters (simulate.parameter_names order)
+NC = {nc}  # run constants derived from them
 # no "nnan"/"ninf": the kernel must still see a NaN to stop a run that blew up
 _FM = {{"contract", "arcp", "nsz", "afn"}}
 jit = numba.njit(cache=True, error_model="numpy", fastmath=_FM)
@@ -62,10 +65,13 @@ def _template_text() -> str:
 
 
 def model_key(robot: Robot) -> str:
-    """Hash of the substituted model (1) and the kernel template: the cache key."""
-    r = robot.substituted()
-    parts = [sp.srepr(e) for e in (r.x, r.H, r.g, r.F)]
-    parts += [sp.srepr(s) for s in (*r.q, *r.qd)]
+    """Hash of the symbolic model (1), its parameter order and the kernel template: the cache key.
+
+    Parameter *values* are not part of it: they are a run-time input of the kernel.
+    """
+    parts = [sp.srepr(e) for e in (robot.x, robot.H, robot.g, robot.F)]
+    parts += [sp.srepr(s) for s in (*robot.q, *robot.qd)]
+    parts += [sp.srepr(p.symbol) for p in robot.parameters]
     parts.append(_template_text())
     parts.append(Path(__file__).read_text())  # the generator itself: header, printing
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:20]
@@ -82,28 +88,65 @@ def _function(
         lines.append(f"    {sym} = {printer.doprint(sp.N(val, 17))}")
     for (target, _), val in zip(outputs, reduced, strict=True):
         lines.append(f"    {target} = {printer.doprint(sp.N(val, 17))}")
+    if not outputs:
+        lines.append("    return")
     return lines
 
 
+class _Hoist:
+    """Replace every maximal parameter-only subexpression by a run constant ``w[W_C + k]``.
+
+    The constants are computed once per run from the parameter vector (``robot_consts``), so
+    the hot path costs what it cost with the values folded in, while the values stay inputs.
+    """
+
+    def __init__(self, params: Sequence[sp.Symbol]):
+        self.pset = frozenset(params)
+        self.table: dict[sp.Expr, sp.Symbol] = {}
+
+    def _const(self, e: sp.Expr) -> sp.Expr:
+        if e.is_number:
+            return e
+        sym = self.table.get(e)
+        if sym is None:
+            sym = self.table[e] = sp.Symbol(f"w[W_C + {len(self.table)}]", real=True)
+        return sym
+
+    def __call__(self, e: sp.Expr) -> sp.Expr:
+        if e.free_symbols <= self.pset:
+            return self._const(e)
+        if e.is_Add or e.is_Mul:
+            const = [a for a in e.args if a.free_symbols <= self.pset]
+            rest = [self(a) for a in e.args if not a.free_symbols <= self.pset]
+            if const:
+                rest.insert(0, self._const(e.func(*const)))
+            return e.func(*rest)
+        if e.is_Atom:
+            return e
+        return e.func(*[self(a) for a in e.args])
+
+
 def robot_section(robot: Robot) -> str:
-    """Python source of ``robot_plant``, ``robot_kin``, ``robot_grav`` for the kernel."""
+    """Python source of ``robot_consts``, ``robot_plant``, ``robot_kin``, ``robot_grav``."""
     if robot.m != robot.n:
         raise InputError(
             robot.source,
             "kinematics.x",
             f"the simulator needs a square Jacobian (m = n); got m = {robot.m}, n = {robot.n}",
         )
-    jm = JointModel(robot.substituted())
+    jm = JointModel(robot)
     n, m = robot.n, robot.m
+    params = [p.symbol for p in robot.parameters]
+    hoist = _Hoist(params)
     qs = [sp.Symbol(f"q[{i}]", real=True) for i in range(n)]
     rename = dict(zip(jm.q, qs, strict=True))
     qd_vec = sp.Matrix(jm.qd)
     x = jm.x.xreplace(rename)
     J = jm.J.xreplace(rename)
     g = jm.g.xreplace(rename)
-    kin = [(f"x[{j}]", x[j]) for j in range(m)]
-    kin += [(f"J[{j}, {i}]", J[j, i]) for j in range(m) for i in range(n)]
-    grav = [(f"g[{i}]", g[i]) for i in range(n)]
+    kin = [(f"x[{j}]", hoist(x[j])) for j in range(m)]
+    kin += [(f"J[{j}, {i}]", hoist(J[j, i])) for j in range(m) for i in range(n)]
+    grav = [(f"g[{i}]", hoist(g[i])) for i in range(n)]
     # RK4's right-hand side on the kernel's work array w (named offsets W_* of the template):
     # angle sums expanded, then sin q_i, cos q_i read precomputed from w (the kernel shifts
     # them between RK4 stages); any other trigonometric term stays a libm call
@@ -119,12 +162,18 @@ def robot_section(robot: Robot) -> str:
     plant += [(f"w[W_HV + {i}]", hw[i]) for i in range(n)]
     plant += [(f"w[W_X + {j}]", xw[j]) for j in range(m)]
     plant += [(f"w[W_J + {j * n + i}]", Jw[j, i]) for j in range(m) for i in range(n)]
-    plant = [(t, sp.expand_trig(e).xreplace(trig)) for t, e in plant]
-    lines = _HEADER.format(name=robot.name, n=n, m=m).splitlines()
+    plant = [(t, hoist(sp.expand_trig(e).xreplace(trig))) for t, e in plant]
+    psym = {s: sp.Symbol(f"p[{k}]", real=True) for k, s in enumerate(params)}
+    consts = [(str(c), e.xreplace(psym)) for e, c in hoist.table.items()]
+    lines = _HEADER.format(
+        name=robot.name, n=n, m=m, np=len(params), nc=max(len(consts), 1)
+    ).splitlines()
+    doc = "Run constants w[W_C:] from the parameter vector p (order: parameter_names)."
+    lines += _function("robot_consts", "p, w", doc, consts)
     doc = "H(q), C(q, qd) qd + F qd + g(q) of (1), x(q), J(q) on the kernel's work array."
     lines += _function("robot_plant", "w", doc, plant, "@ijit")
-    lines += _function("robot_kin", "q, x, J", "x(q) and J(q) = dx/dq.", kin)
-    lines += _function("robot_grav", "q, g", "g(q) of (1).", grav)
+    lines += _function("robot_kin", "w, q, x, J", "x(q) and J(q) = dx/dq.", kin)
+    lines += _function("robot_grav", "w, q, g", "g(q) of (1).", grav)
     return "\n".join(lines) + "\n"
 
 

@@ -18,11 +18,11 @@ from fpc_verify.model.scenario import Scenario
 from fpc_verify.model.symbolic import NumericModel
 from fpc_verify.sim.metrics import sigma
 
-_models: dict[str, NumericModel] = {}
+_models: dict[tuple, NumericModel] = {}
 
 
 def numeric_model(sc: Scenario) -> NumericModel:
-    key = sc.robot.source
+    key = (sc.robot.source, tuple((p.symbol.name, p.value) for p in sc.robot.parameters))
     if key not in _models:
         _models[key] = NumericModel(sc.robot, task=False)
     return _models[key]
@@ -54,10 +54,13 @@ def reference_run(
     rtol: float = 1e-12,
     atol: float = 1e-12,
     sensing: bool = True,
+    qdot0: np.ndarray | None = None,
+    theta0: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Simulate with ``solve_ivp`` over each sample interval, torques held.
 
-    ``sensing=False`` drops quantisation and noise. Returns arrays ``t, q, qd, tau, energy``
+    ``sensing=False`` drops quantisation and noise; ``qdot0`` (rad/s) and ``theta0`` (the
+    estimate (10) at t = 0) default to 0. Returns arrays ``t, q, qd, tau, energy``
     at the samples and ``q_final``, ``energy_final``.
     """
     num = numeric_model(sc)
@@ -88,7 +91,9 @@ def reference_run(
         qdd = np.linalg.solve(num.H(q), tau - num.C(q, qd) @ qd - F @ qd - num.g(q) - J.T @ fe)
         return np.concatenate([qd, qdd, [qd @ tau]])
 
-    y = np.concatenate([np.asarray(sc.q0, dtype=float), np.zeros(n), [0.0]])
+    qd0 = np.zeros(n) if qdot0 is None else np.asarray(qdot0, dtype=float)
+    th0 = np.zeros(len(x_d)) if theta0 is None else np.asarray(theta0, dtype=float)
+    y = np.concatenate([np.asarray(sc.q0, dtype=float), qd0, [0.0]])
     out = {k: [] for k in ("t", "q", "qd", "tau", "energy")}
     thc = xprev = None
     decay = np.exp(-A * Ts)
@@ -102,7 +107,7 @@ def reference_run(
         xm, Jm = num.x(qm), num.J(qm)
         xb = xm - x_d
         if k == 0:
-            thc, xprev = -B * xb, xm
+            thc, xprev = th0 - B * xb, xm
         vel = thc + B * xb if controller == "estimator" else (xm - xprev) / Ts
         ux = -s("F", K_F * (fm - f_d)) - s("P", K_P * xb) - s("D", K_D * vel)
         ux = ux + np.linalg.solve(Jm.T, num.g(qm)) + s("E", fm)

@@ -153,6 +153,19 @@ def gain_array(g: Gains) -> np.ndarray:
     return np.array(rows)
 
 
+def parameter_names(robot: Robot) -> tuple[str, ...]:
+    """Names of the robot's symbolic parameters in the order of the ``params`` columns of
+    :func:`simulate_batch`: the order of the robot file's ``[parameters]`` table."""
+    return tuple(p.symbol.name for p in robot.parameters)
+
+
+def parameter_values(robot: Robot) -> np.ndarray:
+    """The file's parameter values (SI), in :func:`parameter_names` order (at least 1 column:
+    a robot without parameters gets one unused 0)."""
+    vals = [float(p.value) for p in robot.parameters]
+    return np.array(vals if vals else [0.0], dtype=float)
+
+
 def _kinds(g: Gains) -> tuple[int, int, int, int]:
     return tuple(0 if g.saturation[t] == "sigma_h" else 1 for t in "PFDE")
 
@@ -322,13 +335,26 @@ def simulate(
     TQ = np.array(
         [[float(t) for t in sc.robot.T], [w[0] for w in sc.workspace], [w[1] for w in sc.workspace]]
     )
-    _check_start(mod, sc, q0)
+    P = parameter_values(sc.robot)[None]
+    _check_start(mod, sc, q0, P)
     out = np.zeros((1, mod.O_LEN))
     fin = np.zeros((1, 2 * n + 2 * m))
     rec = np.zeros((1, int(S[2]) if record else 0, mod.R_LEN))
     seeds = np.array([sc.sensors.seed % 2**64], dtype=np.uint64)
-    _one_thread(mod.run_batch)(
-        gain_array(sc.gains)[None], q0[None], seeds, _env_arrays(sc, m), TQ, S, out, fin, rec
+    zn, zm = np.zeros((1, n)), np.zeros((1, m))
+    _threads(mod.run_batch, 1)(
+        gain_array(sc.gains)[None],
+        q0[None],
+        zn,
+        zm,
+        P,
+        seeds,
+        _env_arrays(sc, m),
+        TQ,
+        S,
+        out,
+        fin,
+        rec,
     )
     out, fin = out[0], fin[0]
     traj = _trajectory(mod, rec[0], int(out[12]), fin, out[13]) if record else None
@@ -340,18 +366,18 @@ def check_scenario(sc: Scenario, controller: str = "estimator") -> None:
     q0 = np.asarray(sc.q0, dtype=float)
     _check(sc, controller, q0)
     _scalars(sc, controller, SimOptions(), _kinds(sc.gains))
-    _check_start(kernel(sc.robot), sc, q0)
+    _check_start(kernel(sc.robot), sc, q0, parameter_values(sc.robot)[None])
 
 
-def _one_thread(fn):
-    """Call ``fn`` with numba's thread count at 1: a single run gains nothing from the pool
-    and would wait for a worker thread to wake up."""
+def _threads(fn, threads: int):
+    """Call ``fn`` with numba's thread count at ``threads`` (restored afterwards). A single run
+    gains nothing from the pool and would wait for a worker thread to wake up."""
 
     def call(*args):
         import numba
 
         old = numba.get_num_threads()
-        numba.set_num_threads(1)
+        numba.set_num_threads(threads)
         try:
             return fn(*args)
         finally:
@@ -360,11 +386,21 @@ def _one_thread(fn):
     return call
 
 
-def _check_start(mod, sc: Scenario, q0: np.ndarray) -> None:
+def max_threads() -> int:
+    """The most threads :func:`simulate_batch` can use (numba's pool size)."""
+    import numba
+
+    return numba.config.NUMBA_NUM_THREADS
+
+
+def _check_start(mod, sc: Scenario, q0: np.ndarray, P: np.ndarray) -> None:
     n = sc.robot.n
-    for row in np.atleast_2d(q0):
+    w = np.zeros(mod.W_LEN)
+    for b, row in enumerate(np.atleast_2d(q0)):
         x, J = np.zeros(mod.M), np.zeros((mod.M, n))
-        mod.robot_kin(np.ascontiguousarray(row), x, J)
+        if b < len(P):
+            mod.robot_consts(np.ascontiguousarray(P[b]), w)
+        mod.robot_kin(w, np.ascontiguousarray(row), x, J)
         if abs(np.linalg.det(J)) < 1e-12:
             raise InputError(sc.source, "initial.q", "q(0) is a singular configuration (det J = 0)")
 
@@ -381,6 +417,16 @@ class BatchResult:
         return np.array([getattr(r, name) for r in self.results], dtype=object)
 
 
+def _rows(name: str, value, default: np.ndarray, width: int) -> np.ndarray:
+    arr = np.asarray(default if value is None else value, dtype=float)
+    if arr.ndim > 2 or arr.size % width or (arr.ndim == 2 and arr.shape[1] != width):
+        raise InputError("batch", name, f"expected shape (B, {width}), got {arr.shape}")
+    arr = arr.reshape(-1, width)
+    if not np.isfinite(arr).all():
+        raise InputError("batch", name, "values must be finite")
+    return arr
+
+
 def simulate_batch(
     sc: Scenario,
     controller: str = "estimator",
@@ -388,8 +434,13 @@ def simulate_batch(
     q0: np.ndarray | None = None,
     seeds: Sequence[int] | None = None,
     options: SimOptions = SimOptions(),
+    *,
+    qdot0: np.ndarray | None = None,
+    theta0: np.ndarray | None = None,
+    params: np.ndarray | None = None,
+    threads: int = 1,
 ) -> BatchResult:
-    """Run B variants of ``sc`` in one parallel kernel call.
+    """Run B variants of ``sc`` in one kernel call.
 
     Parameters
     ----------
@@ -400,9 +451,27 @@ def simulate_batch(
         (B, n) initial joint positions, rad; default: the scenario's.
     seeds
         B noise seeds; default: the scenario's.
-    Any of the three given with length 1 (or omitted) is broadcast to B.
+    qdot0
+        (B, n) initial joint velocities, rad/s; default: 0 (at rest).
+    theta0
+        (B, m) initial velocity estimate theta(0) of (10), the estimator's state in the closed
+        loop (13); the filter state of (9) starts at theta_c(0) = theta(0) - B x_bar(0), with
+        x_bar(0) from the first measurement. Default: 0. (The backward difference ignores it:
+        its first velocity is 0.)
+    params
+        (B, P) robot parameter values (SI) in :func:`parameter_names` order; default: the robot
+        file's values (:func:`parameter_values`). Torque limits are not parameters.
+    threads
+        Worker threads (1 .. :func:`max_threads`). Runs share no state, so every run's result
+        is bit-for-bit the same for any ``threads`` and any position in the batch.
+
+    Any of the array arguments given with length 1 (or omitted) is broadcast to B.
     """
     n, m = sc.robot.n, sc.robot.m
+    if not isinstance(threads, int | np.integer) or not 1 <= threads <= max_threads():
+        raise InputError(
+            "batch", "threads", f"must be an integer in 1..{max_threads()}, got {threads!r}"
+        )
     kinds = _kinds(sc.gains)
     if gains is None:
         G = gain_array(sc.gains)[None]
@@ -418,25 +487,37 @@ def simulate_batch(
                 )
         G = np.array([gain_array(g) for g in gains])
     Q = np.asarray(sc.q0 if q0 is None else q0, dtype=float).reshape(-1, n)
+    QD = _rows("qdot0", qdot0, np.zeros(n), n)
+    TH = _rows("theta0", theta0, np.zeros(m), m)
+    P0 = parameter_values(sc.robot)
+    P = _rows("params", params, P0, len(P0))
+    if params is not None and not sc.robot.parameters:
+        raise InputError("batch", "params", f"robot {sc.robot.name!r} has no parameters")
     seeds_arr = np.array([sc.sensors.seed] if seeds is None else list(seeds), dtype=object)
-    B = max(len(G), len(Q), len(seeds_arr))
-    for name, arr in (("gains", G), ("q0", Q), ("seeds", seeds_arr)):
+    arrays = {"gains": G, "q0": Q, "seeds": seeds_arr, "qdot0": QD, "theta0": TH, "params": P}
+    B = max(len(a) for a in arrays.values())
+    for name, arr in arrays.items():
         if len(arr) not in (1, B):
             raise InputError("batch", name, f"length {len(arr)} does not match batch size {B}")
     # copies: broadcast views are read-only, a different numba type (a second compilation)
     G = np.array(np.broadcast_to(G, (B, *G.shape[1:])), dtype=float, order="C")
     Q = np.array(np.broadcast_to(Q, (B, n)), dtype=float, order="C")
+    QD = np.array(np.broadcast_to(QD, (B, n)), dtype=float, order="C")
+    TH = np.array(np.broadcast_to(TH, (B, m)), dtype=float, order="C")
+    P = np.array(np.broadcast_to(P, (B, P.shape[1])), dtype=float, order="C")
     U = np.array([int(s) % 2**64 for s in np.broadcast_to(seeds_arr, (B,))], dtype=np.uint64)
     _check(sc, controller, Q)
     mod = kernel(sc.robot)
-    _check_start(mod, sc, Q)
+    _check_start(mod, sc, Q, P)
     S = _scalars(sc, controller, options, kinds)
     TQ = np.array(
         [[float(t) for t in sc.robot.T], [w[0] for w in sc.workspace], [w[1] for w in sc.workspace]]
     )
     out = np.zeros((B, mod.O_LEN))
     fin = np.zeros((B, 2 * n + 2 * m))
-    mod.run_batch(G, Q, U, _env_arrays(sc, m), TQ, S, out, fin, np.zeros((B, 0, mod.R_LEN)))
+    _threads(mod.run_batch, threads)(
+        G, Q, QD, TH, P, U, _env_arrays(sc, m), TQ, S, out, fin, np.zeros((B, 0, mod.R_LEN))
+    )
     same_gains = gains is None
     eq0 = equilibrium(sc) if same_gains else None
     results = []

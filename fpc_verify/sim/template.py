@@ -26,6 +26,8 @@ import numpy as np
 # >>> robot section (codegen replaces everything down to the closing marker)
 N = 2
 M = 2
+NP = 0
+NC = 1
 
 
 def jit(f):
@@ -43,6 +45,12 @@ def ijit(f):
 prange = range
 
 
+def robot_consts(p, w):
+    """Run constants w[W_C:] (parameter-only subexpressions of the model) from the parameter
+    vector p, once per run."""
+    raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
+
+
 def robot_plant(w):
     """The plant's H, C qd + F qd + g, x and J, on the work array ``w``:
     reads the stage state w[W_YS:], sin/cos of its angles w[W_SN:], w[W_CS:]; writes H into
@@ -50,13 +58,13 @@ def robot_plant(w):
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
 
-def robot_kin(q, x, J):
-    """x(q) and the analytical Jacobian J(q)."""
+def robot_kin(w, q, x, J):
+    """x(q) and the analytical Jacobian J(q) (run constants read from w)."""
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
 
-def robot_grav(q, g):
-    """g(q) of (1)."""
+def robot_grav(w, q, g):
+    """g(q) of (1) (run constants read from w)."""
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
 
@@ -126,7 +134,8 @@ W_TAU = W_QDD + N
 W_E = W_TAU + N  # copy of E (8, M), row-major
 W_S = W_E + 8 * M  # copy of S
 W_GE = W_S + S_LEN  # Gaussian elimination scratch (N, N + 1) for N > 3
-W_LEN = W_GE + N * (N + 1)
+W_C = W_GE + N * (N + 1)  # run constants (robot_consts)
+W_LEN = W_C + NC
 
 GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 MIX1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -415,8 +424,10 @@ def rk4(w, dt):
 
 
 @jit
-def run_one(G, q0, seed, E, TQ, S, OUT, FIN, rec):
-    """One closed-loop run; metrics into OUT and FIN, samples into rec if it has rows."""
+def run_one(G, q0, qd0, th0, P, seed, E, TQ, S, OUT, FIN, rec):
+    """One closed-loop run from q(0) = q0, qdot(0) = qd0 with the estimate (10) starting at
+    theta(0) = th0 and robot parameters P; metrics into OUT and FIN, samples into rec if it
+    has rows."""
     Ts = S[S_TS]
     nsub = int(S[S_SUB])
     K = int(S[S_K])
@@ -455,9 +466,11 @@ def run_one(G, q0, seed, E, TQ, S, OUT, FIN, rec):
     )
     st = np.zeros(1, dtype=np.uint64)
     st[0] = seed
+    robot_consts(P, w)
     for i in range(N):
         w[W_Y + i] = q0[i]
-    robot_kin(q0, xt, Jq)
+        w[W_Y + N + i] = qd0[i]
+    robot_kin(w, q0, xt, Jq)
     det0 = abs(solve(Jq, gq, W, wv, False))
     decay = np.exp(-G[G_A] * Ts)
     kappa = np.max(G[G_KD])  # kappa of (8) for slope-1 saturations (section 5: max_j k_Dj)
@@ -502,8 +515,8 @@ def run_one(G, q0, seed, E, TQ, S, OUT, FIN, rec):
         for j in range(M):
             fe[j] = w[W_FE + j]
             fm[j] = fe[j] + (fn * randn(st) if fn > 0.0 else 0.0)
-        robot_kin(qm, xm, Jm)
-        robot_grav(qm, gq)
+        robot_kin(w, qm, xm, Jm)
+        robot_grav(w, qm, gq)
         # --- controller (7) at t_k on the measurements
         det = solve(Jm, gq, W, gx, True)  # g_x = J^-T g (3)
         if abs(det) < S[S_SING] * det0:
@@ -512,7 +525,7 @@ def run_one(G, q0, seed, E, TQ, S, OUT, FIN, rec):
         for j in range(M):
             xb = xm[j] - E[E_XD, j]
             if k == 0:
-                thc[j] = -G[G_B, j] * xb  # theta(0) = 0: the estimate starts at rest
+                thc[j] = th0[j] - G[G_B, j] * xb  # theta_c(0) from theta(0) = th0 by (10)
                 xprev[j] = xm[j]
             vbd[j] = (xm[j] - xprev[j]) / Ts  # backward difference (section 5)
             est = thc[j] + G[G_B, j] * xb  # (10)
@@ -616,7 +629,7 @@ def run_one(G, q0, seed, E, TQ, S, OUT, FIN, rec):
     for i in range(N):
         q[i] = w[W_Y + i]
         qd[i] = w[W_Y + N + i]
-    robot_kin(q, xt, Jq)
+    robot_kin(w, q, xt, Jq)
     for j in range(M):
         a = 0.0
         for i in range(N):
@@ -633,9 +646,11 @@ def run_one(G, q0, seed, E, TQ, S, OUT, FIN, rec):
 
 
 @pjit
-def run_batch(G, Q0, SEEDS, E, TQ, S, OUT, FIN, REC):
-    """B runs in parallel threads: G (B, 13, M), Q0 (B, N), SEEDS (B,), OUT (B, O_LEN),
-    FIN (B, 2N + 2M), REC (B, K, R_LEN) or (B, 0, R_LEN). The only entry point, so that one
-    compilation serves single runs (B = 1) and batches alike."""
+def run_batch(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC):
+    """B runs in parallel threads: G (B, 13, M), Q0 (B, N), QD0 (B, N), TH0 (B, M),
+    P (B, max(NP, 1)), SEEDS (B,), OUT (B, O_LEN), FIN (B, 2N + 2M), REC (B, K, R_LEN) or
+    (B, 0, R_LEN). The only entry point, so that one compilation serves single runs (B = 1)
+    and batches alike. Runs share nothing, so a run's result does not depend on the thread
+    count or its position in the batch."""
     for b in prange(G.shape[0]):
-        run_one(G[b], Q0[b], SEEDS[b], E, TQ, S, OUT[b], FIN[b], REC[b])
+        run_one(G[b], Q0[b], QD0[b], TH0[b], P[b], SEEDS[b], E, TQ, S, OUT[b], FIN[b], REC[b])
