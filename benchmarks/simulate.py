@@ -6,17 +6,25 @@ samples, 4 RK4 substeps, encoder quantisation and force noise) for
 * baseline: ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-6, atol 1e-9) restarted at every
   sample with the torque held, numpy model from ``NumericModel`` (what a user would write);
 * single: one run of the compiled kernel (after compilation);
-* batch: ``--batch`` runs (default 4096) with distinct noise seeds in one parallel call.
+* batch: ``--batch`` runs (default 4096) with distinct noise seeds in one call, one thread;
+* hand-written C: ``benchmarks/scara_kernel.c``, the same loop written by hand in
+  structure-of-arrays C, built here with ``cc -O3 -march=native`` and called through ctypes on
+  the same inputs (one thread); the two kernels' metrics and final states must agree to 1e-9
+  (relative) or the benchmark fails; skipped with a message where no compiler exists;
+* threads: the batch with ``threads=2`` against ``threads=1``, wall time.
 
 Usage: ``python benchmarks/simulate.py [--json] [--batch N] [--baseline-seconds S]``.
-The baseline is timed on ``S`` simulated seconds (default 10) and scaled to 10 s.
+The baseline is timed on ``S`` simulated seconds (default 10) and scaled to 10 s. The machine's
+load average is printed before and after: on a shared machine every ratio is noisy.
 """
 
 from __future__ import annotations
 
 import argparse
+import ctypes
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -24,13 +32,18 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from fpc_verify.model.scenario import load_scenario  # noqa: E402
+from fpc_verify.sim import simulate as _sim  # noqa: E402
 from fpc_verify.sim.codegen import kernel_path  # noqa: E402
 from fpc_verify.sim.reference import reference_run  # noqa: E402
 from fpc_verify.sim.simulate import simulate, simulate_batch  # noqa: E402
+
+C_SOURCE = ROOT / "benchmarks" / "scara_kernel.c"
 
 _FIRST_CALL = """
 import time
@@ -61,12 +74,68 @@ def _cold_then_warm() -> tuple[float, float]:
     return times[0], times[1]
 
 
+def build_c(directory: str) -> tuple[ctypes.CDLL | None, str]:
+    """Compile the hand-written kernel; (library, compiler line) or (None, why not)."""
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        return None, "no C compiler found (set CC): C column skipped"
+    lib = Path(directory) / "scara_kernel.so"
+    cmd = [cc, "-O3", "-march=native", "-shared", "-fPIC", "-o", str(lib), str(C_SOURCE), "-lm"]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        return None, f"C build failed ({' '.join(cmd)}): {res.stderr.strip()[:300]}"
+    dll = ctypes.CDLL(str(lib))
+    dll.scara_run.restype = ctypes.c_int
+    return dll, " ".join(cmd[:3])
+
+
+def c_inputs(sc, B: int):
+    """The batch of ``B`` seeds 0..B-1 in the kernels' layouts (what simulate_batch passes)."""
+    m = sc.robot.m
+    G = np.ascontiguousarray(np.repeat(_sim.gain_array(sc.gains)[None], B, 0))
+    Q = np.ascontiguousarray(np.repeat(np.asarray(sc.q0, dtype=float)[None], B, 0))
+    U = np.arange(B, dtype=np.uint64)
+    E = np.ascontiguousarray(_sim._env_arrays(sc, m))
+    TQ = np.ascontiguousarray(
+        [[float(t) for t in sc.robot.T], [w[0] for w in sc.workspace], [w[1] for w in sc.workspace]]
+    )
+    S = _sim._scalars(sc, "estimator", _sim.SimOptions(), _sim._kinds(sc.gains))
+    P = np.ascontiguousarray(_sim.parameter_values(sc.robot))
+    return G, Q, U, E, TQ, S, P
+
+
+def run_c(dll, sc, B: int):
+    G, Q, U, E, TQ, S, P = c_inputs(sc, B)
+    out, fin = np.zeros((B, 14)), np.zeros((B, 4 * sc.robot.n))
+    ptr = lambda a: a.ctypes.data_as(ctypes.c_void_p)  # noqa: E731
+    rc = dll.scara_run(B, *(ptr(a) for a in (G, Q, U, E, TQ, S, P, out, fin)))
+    if rc != 0:
+        raise RuntimeError(f"scara_run returned {rc} (B must be a multiple of its lanes)")
+    return out, fin
+
+
+def agreement(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest relative difference, |a - b| / max(1, |a|), over all entries."""
+    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(a))))
+
+
+def _best(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--batch", type=int, default=4096)
     ap.add_argument("--baseline-seconds", type=float, default=10.0)
     ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument("--batch-repeats", type=int, default=3)
+    ap.add_argument("--duration", type=float, default=10.0, help="simulated seconds per run")
     ap.add_argument(
         "--cold",
         action="store_true",
@@ -74,8 +143,11 @@ def main(argv=None) -> int:
         "then a second process reusing it",
     )
     args = ap.parse_args(argv)
+    load0 = os.getloadavg()
 
-    sc = load_scenario(ROOT / "robots" / "scara_experiment.toml", ["simulation.duration=10"])
+    sc = load_scenario(
+        ROOT / "robots" / "scara_experiment.toml", [f"simulation.duration={args.duration}"]
+    )
     per10 = 10.0 / sc.duration
     warm = kernel_path(sc.robot).exists()
     t = time.perf_counter()
@@ -94,12 +166,31 @@ def main(argv=None) -> int:
         times.append(time.perf_counter() - t)
     single_ms = min(times) * 1e3 * per10
 
-    seeds = list(range(args.batch))
+    B = args.batch
+    seeds = list(range(B))
     simulate_batch(sc, seeds=seeds[:2])
-    t = time.perf_counter()
     res = simulate_batch(sc, seeds=seeds)
-    batch_ms = (time.perf_counter() - t) * 1e3 / args.batch * per10
     assert all(r.status == "ok" for r in res.results)
+    batch_ms = _best(lambda: simulate_batch(sc, seeds=seeds), args.batch_repeats) / B * 1e3 * per10
+    threads = min(2, _sim.max_threads())
+    batch2_ms = (
+        _best(lambda: simulate_batch(sc, seeds=seeds, threads=threads), args.batch_repeats)
+        / B
+        * 1e3
+        * per10
+    )
+
+    c_ms = c_note = diff = None
+    with tempfile.TemporaryDirectory() as tmp:
+        dll, c_note = build_c(tmp)
+        if dll is not None:
+            out_c, fin_c = run_c(dll, sc, B)
+            diff = max(agreement(res.out, out_c), agreement(res.final, fin_c))
+            if not diff < 1e-9:
+                print(f"error: C and numba kernels disagree: max relative difference {diff:.3g}")
+                return 1
+            c_ms = _best(lambda: run_c(dll, sc, B), args.batch_repeats) / B * 1e3 * per10
+    load1 = os.getloadavg()
 
     if args.json:
         print(
@@ -108,7 +199,13 @@ def main(argv=None) -> int:
                     "baseline_ms": baseline_ms,
                     "single_ms": single_ms,
                     "batch_ms": batch_ms,
-                    "batch_size": args.batch,
+                    "batch_size": B,
+                    "batch_threads2_ms": batch2_ms,
+                    "thread_scaling": batch_ms / batch2_ms,
+                    "c_ms": c_ms,
+                    "numba_over_c": None if c_ms is None else batch_ms / c_ms,
+                    "c_agreement": diff,
+                    "load_average": [load0[0], load1[0]],
                 }
             )
         )
@@ -125,16 +222,37 @@ def main(argv=None) -> int:
             f"fresh cache directory: first process {c1:.2f} s (generate + compile), "
             f"second process {c2:.2f} s (loads the cache)"
         )
-    print(f"machine load average (1 min): {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    print(f"{'method':<44}{'ms per 10 s run':>16}{'speed-up':>12}")
-    print(f"{'solve_ivp RK45 restarted at each sample':<44}{baseline_ms:>16.1f}{1:>12.0f}x")
     print(
-        f"{'compiled kernel, one run (min of repeats)':<44}{single_ms:>16.2f}"
+        f"machine load average (1 min): {load0[0]:.2f} before, {load1[0]:.2f} after, "
+        f"on {os.cpu_count()} cores"
+    )
+    print(f"{'method':<48}{'ms per 10 s run':>16}{'speed-up':>12}")
+    print(f"{'solve_ivp RK45 restarted at each sample':<48}{baseline_ms:>16.1f}{1:>12.0f}x")
+    print(
+        f"{'compiled kernel, one run (min of repeats)':<48}{single_ms:>16.2f}"
         f"{baseline_ms / single_ms:>12.0f}x"
     )
     print(
-        f"{f'compiled kernel, batch of {args.batch}':<44}{batch_ms:>16.3f}"
+        f"{f'compiled kernel, batch of {B}, 1 thread':<48}{batch_ms:>16.3f}"
         f"{baseline_ms / batch_ms:>12.0f}x"
+    )
+    print(
+        f"{f'compiled kernel, batch of {B}, {threads} threads':<48}{batch2_ms:>16.3f}"
+        f"{baseline_ms / batch2_ms:>12.0f}x"
+    )
+    if c_ms is not None:
+        print(
+            f"{f'hand-written C ({c_note}), 1 thread':<48}{c_ms:>16.3f}{baseline_ms / c_ms:>12.0f}x"
+        )
+        print(
+            f"numba batch / hand-written C, per run, 1 thread: {batch_ms / c_ms:.2f}x "
+            f"(target <= 1.5x); metrics and final states agree to {diff:.1e} (relative)"
+        )
+    else:
+        print(f"hand-written C: {c_note}")
+    print(
+        f"threads={threads} / threads=1 speed-up of the batch: {batch_ms / batch2_ms:.2f}x "
+        f"(target >= 1.8x on 2 idle cores)"
     )
     print(
         f"single-run median {statistics.median(times) * 1e3 * per10:.2f} ms "

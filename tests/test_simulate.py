@@ -185,11 +185,12 @@ def test_generated_model_code_equals_the_sympy_model(robot):
     n = r.n
     for _ in range(5):
         q, qd = rng.uniform(-3, 3, n), rng.uniform(-2, 2, n)
-        w = np.zeros(mod.W_LEN)
-        mod.robot_consts(parameter_values(r), w)
-        w[mod.W_YS : mod.W_YS + 2 * n] = np.concatenate([q, qd])
-        w[mod.W_SN : mod.W_SN + n], w[mod.W_CS : mod.W_CS + n] = np.sin(q), np.cos(q)
+        w = np.zeros((mod.W_LEN, mod.V))
+        mod.robot_consts(parameter_values(r), w, 0)
+        w[mod.W_YS : mod.W_YS + 2 * n, 0] = np.concatenate([q, qd])
+        w[mod.W_SN : mod.W_SN + n, 0], w[mod.W_CS : mod.W_CS + n, 0] = np.sin(q), np.cos(q)
         mod.robot_plant(w)
+        w = w[:, 0]
         H = w[mod.W_H : mod.W_H + n * n].reshape(n, n)
         h = w[mod.W_HV : mod.W_HV + n]
         x = w[mod.W_X : mod.W_X + n]
@@ -199,8 +200,11 @@ def test_generated_model_code_equals_the_sympy_model(robot):
         assert np.allclose(h, want_h, rtol=1e-12, atol=1e-12)
         assert np.allclose(x, num.x(q), rtol=1e-12, atol=1e-13)
         assert np.allclose(J, num.J(q), rtol=1e-12, atol=1e-13)
-        g = np.zeros(n)
-        mod.robot_grav(w, q, g)
+        w2 = np.zeros((mod.W_LEN, mod.V))
+        mod.robot_consts(parameter_values(r), w2, 0)
+        w2[mod.W_YS : mod.W_YS + n, 0] = q
+        mod.kin_at_stage(w2)
+        g = w2[mod.W_GQ : mod.W_GQ + n, 0]
         assert np.allclose(g, num.g(q), rtol=1e-12, atol=1e-12)
 
 

@@ -182,6 +182,22 @@ def _positive(value, source, field) -> sp.Expr:
     return num
 
 
+def sigma_h_form(x: sp.Expr, M: sp.Expr) -> sp.Expr:
+    """The sympy form of (44) for any (also symbolic) ``x`` and ``M``: the one definition the
+    checker, the certificate and the simulator's generated code (:mod:`fpc_verify.sim.codegen`)
+    all use."""
+    return sp.Piecewise((-M, x < -M), (x, x <= M), (M, True))
+
+
+def sigma_s_form(x: sp.Expr, L: sp.Expr, M: sp.Expr) -> sp.Expr:
+    """The sympy form of (45)-(46) for any (also symbolic) ``x``, ``L``, ``M`` (see
+    :func:`sigma_h_form`)."""
+    w = M - L
+    return sp.Piecewise(
+        (-L + w * sp.tanh((x + L) / w), x < -L), (x, x <= L), (L + w * sp.tanh((x - L) / w), True)
+    )
+
+
 def sigma_h(M: object, L: object | None = None, *, source="saturation", field="") -> GSF:
     """Hard saturation (44): ``sigma_h(x; M) = M sat(x/M)``; linear on ``|x| <= M``.
 
@@ -193,7 +209,7 @@ def sigma_h(M: object, L: object | None = None, *, source="saturation", field=""
     L = M if L is None else _positive(L, source, f"{field}L")
     if (L - M).is_positive:
         raise InputError(source, f"{field}L", f"sigma_h is linear only on |x| <= M, L={L} > M={M}")
-    expr = sp.Piecewise((-M, X < -M), (X, X <= M), (M, True))
+    expr = sigma_h_form(X, M)
     return GSF(f"sigma_h(x; M={M})", "sigma_h", expr, M, L, sp.Integer(1), False, {"M": M})
 
 
@@ -208,10 +224,7 @@ def sigma_s(L: object, M: object, *, source="saturation", field="") -> GSF:
     M = _positive(M, source, f"{field}M")
     if not (M - L).is_positive:
         raise InputError(source, f"{field}L", f"sigma_s needs 0 < L < M, got L={L}, M={M}")
-    w = M - L
-    expr = sp.Piecewise(
-        (-L + w * sp.tanh((X + L) / w), X < -L), (X, X <= L), (L + w * sp.tanh((X - L) / w), True)
-    )
+    expr = sigma_s_form(X, L, M)
     params = {"L": L, "M": M}
     return GSF(f"sigma_s(x; L={L}, M={M})", "sigma_s", expr, M, L, sp.Integer(1), True, params)
 

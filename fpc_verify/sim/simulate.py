@@ -337,25 +337,10 @@ def simulate(
     )
     P = parameter_values(sc.robot)[None]
     _check_start(mod, sc, q0, P)
-    out = np.zeros((1, mod.O_LEN))
-    fin = np.zeros((1, 2 * n + 2 * m))
-    rec = np.zeros((1, int(S[2]) if record else 0, mod.R_LEN))
     seeds = np.array([sc.sensors.seed % 2**64], dtype=np.uint64)
     zn, zm = np.zeros((1, n)), np.zeros((1, m))
-    _threads(mod.run_batch, 1)(
-        gain_array(sc.gains)[None],
-        q0[None],
-        zn,
-        zm,
-        P,
-        seeds,
-        _env_arrays(sc, m),
-        TQ,
-        S,
-        out,
-        fin,
-        rec,
-    )
+    args = (gain_array(sc.gains)[None], q0[None], zn, zm, P, seeds)
+    out, fin, rec = _run(mod, args, (_env_arrays(sc, m), TQ, S), int(S[2]) if record else 0, 1)
     out, fin = out[0], fin[0]
     traj = _trajectory(mod, rec[0], int(out[12]), fin, out[13]) if record else None
     return _result(sc, controller, out, fin, equilibrium(sc), traj)
@@ -394,15 +379,26 @@ def max_threads() -> int:
 
 
 def _check_start(mod, sc: Scenario, q0: np.ndarray, P: np.ndarray) -> None:
-    n = sc.robot.n
-    w = np.zeros(mod.W_LEN)
-    for b, row in enumerate(np.atleast_2d(q0)):
-        x, J = np.zeros(mod.M), np.zeros((mod.M, n))
-        if b < len(P):
-            mod.robot_consts(np.ascontiguousarray(P[b]), w)
-        mod.robot_kin(w, np.ascontiguousarray(row), x, J)
-        if abs(np.linalg.det(J)) < 1e-12:
-            raise InputError(sc.source, "initial.q", "q(0) is a singular configuration (det J = 0)")
+    Q = np.ascontiguousarray(np.atleast_2d(q0), dtype=float)
+    P = np.ascontiguousarray(np.broadcast_to(P, (len(Q), P.shape[1])), dtype=float)
+    X, J = np.zeros((len(Q), mod.M)), np.zeros((len(Q), mod.M, mod.N))
+    mod.kinematics(P, Q, X, J)
+    if (np.abs(np.linalg.det(J)) < 1e-12).any():
+        raise InputError(sc.source, "initial.q", "q(0) is a singular configuration (det J = 0)")
+
+
+def _run(mod, per_run: tuple, shared: tuple, record: int, threads: int):
+    """One kernel call: the B runs padded to whole chunks of ``mod.V`` lanes (copies of the
+    last run, results dropped), so every run takes the same SIMD path."""
+    B = len(per_run[0])
+    pad = -B % mod.V
+    if pad:
+        per_run = tuple(np.concatenate([a, np.repeat(a[-1:], pad, axis=0)]) for a in per_run)
+    out = np.zeros((B + pad, mod.O_LEN))
+    fin = np.zeros((B + pad, 2 * mod.N + 2 * mod.M))
+    rec = np.zeros((B if record else 0, record, mod.R_LEN))
+    _threads(mod.run_batch, threads)(*per_run, *shared, out, fin, rec)
+    return out[:B], fin[:B], rec
 
 
 @dataclass(frozen=True)
@@ -513,11 +509,7 @@ def simulate_batch(
     TQ = np.array(
         [[float(t) for t in sc.robot.T], [w[0] for w in sc.workspace], [w[1] for w in sc.workspace]]
     )
-    out = np.zeros((B, mod.O_LEN))
-    fin = np.zeros((B, 2 * n + 2 * m))
-    _threads(mod.run_batch, threads)(
-        G, Q, QD, TH, P, U, _env_arrays(sc, m), TQ, S, out, fin, np.zeros((B, 0, mod.R_LEN))
-    )
+    out, fin, _ = _run(mod, (G, Q, QD, TH, P, U), (_env_arrays(sc, m), TQ, S), 0, threads)
     same_gains = gains is None
     eq0 = equilibrium(sc) if same_gains else None
     results = []

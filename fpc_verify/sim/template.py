@@ -2,21 +2,32 @@
 
 This file is plain Python so that it can be read and linted; :mod:`fpc_verify.sim.codegen` copies
 its text into a generated module in the user's cache directory, replacing the *robot section*
-below with the robot's H(q), C(q, qdot) qdot + F qdot + g(q), x(q), J(q) and g(q) printed from
-sympy, and ``jit`` / ``pjit`` / ``prange`` with numba's ``njit(cache=True)``,
-``njit(cache=True, parallel=True)`` and ``prange``. The whole loop — controller (7) with the
-estimator (9)-(10) or a backward difference at each sample, RK4 substeps of the plant (1),
-contact, actuator saturation (2), sensing, noise and metrics — then runs inside compiled code.
+below with code printed from sympy: the robot's run constants, H(q), C(q, qdot) qdot + F qdot +
+g(q), x(q), J(q), g(q), and the saturations (44)-(46) from their one definition in
+:mod:`fpc_verify.model.saturation`; ``jit`` / ``ijit`` / ``pjit`` / ``prange`` become numba's
+``njit(cache=True)`` (inlined for ``ijit``, parallel for ``pjit``) and ``prange``.
+
+Layout: structure of arrays over ``V`` *lanes*. A chunk of V runs of a batch advances in
+lockstep; every quantity is a row ``w[ROW, 0:V]`` of one work array, and every step of the loop
+is a short loop over the lanes with straight-line arithmetic (branches only as selects), which
+LLVM turns into SIMD code. A lane whose run stopped keeps computing (its results are no longer
+stored). Nothing is shared between lanes, and each lane does exactly the same operations in the
+same order wherever it sits, so a run's result does not depend on its lane, its chunk, the
+batch size or the thread count (the batch is padded to whole chunks: no scalar remainder path).
+
+Math functions in the lane loops are the SIMD-friendly ones below (``sincos``, ``vexpm1``,
+``vtanh``; error bounds in ``docs/simulation.md``); the noise generator and the Lyapunov
+monitor's integral call libm once per sample, outside the RK4 hot path.
 
 Array layouts (built by :mod:`fpc_verify.sim.simulate`):
 
-* ``G`` (13, M): gain rows, indices ``G_*`` below; one row set per run of a batch.
+* ``G`` (B, 13, M): gain rows, indices ``G_*`` below.
 * ``E`` (8, M): x_d, f_d (f_e convention of (1)), plane point, plane normal, spring K_e,
   spring x_e, force bound M_e of (5) (inf: none), diagonal K_e^-1 used by the monitor V (27).
 * ``TQ`` (3, N): torque limits T of (2), workspace lower and upper bounds (rad).
 * ``S`` (S_LEN,): scalars, indices ``S_*`` below.
-* ``OUT`` (O_LEN,): accumulated metrics, ``O_*``; ``FIN`` (2N + 2M,): final q, qdot, x, f_e.
-* ``rec`` (K, R_LEN) or (0, R_LEN): one row per sample when recording (``REC[b]``).
+* ``OUT`` (B, O_LEN): accumulated metrics, ``O_*``; ``FIN`` (B, 2N + 2M): final q, qdot, x, f_e.
+* ``REC`` (B, K, R_LEN) or (B, 0, R_LEN): one row per sample when recording.
 """
 
 import math
@@ -28,6 +39,7 @@ N = 2
 M = 2
 NP = 0
 NC = 1
+V = 4
 
 
 def jit(f):
@@ -45,26 +57,30 @@ def ijit(f):
 prange = range
 
 
-def robot_consts(p, w):
-    """Run constants w[W_C:] (parameter-only subexpressions of the model) from the parameter
-    vector p, once per run."""
+def robot_consts(p, w, l):
+    """Run constants w[W_C:, l] (parameter-only subexpressions of the model) from lane l's
+    parameter vector p, once per run."""
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
 
 def robot_plant(w):
-    """The plant's H, C qd + F qd + g, x and J, on the work array ``w``:
-    reads the stage state w[W_YS:], sin/cos of its angles w[W_SN:], w[W_CS:]; writes H into
-    w[W_H:] (row-major), C qd + F qd + g into w[W_HV:], x into w[W_X:], J into w[W_J:]."""
+    """Per lane: H into w[W_H:] (row-major), C qd + F qd + g into w[W_HV:], x into w[W_X:],
+    J into w[W_J:], from the stage state w[W_YS:] and its sines and cosines w[W_SN:], w[W_CS:]."""
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
 
-def robot_kin(w, q, x, J):
-    """x(q) and the analytical Jacobian J(q) (run constants read from w)."""
+def robot_kin_grav(w):
+    """Per lane: x into w[W_X:], J into w[W_J:], g(q) of (1) into w[W_GQ:] (inputs as above)."""
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
 
-def robot_grav(w, q, g):
-    """g(q) of (1) (run constants read from w)."""
+def sat_h(z, L, Mx):
+    """sigma_h (44), printed from fpc_verify.model.saturation.sigma_h_form."""
+    raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
+
+
+def sat_s(z, L, Mx):
+    """sigma_s (45)-(46), printed from fpc_verify.model.saturation.sigma_s_form."""
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
 
@@ -72,6 +88,7 @@ def robot_grav(w, q, g):
 
 G_KP, G_KF, G_KD, G_A, G_B = 0, 1, 2, 3, 4
 G_MP, G_LP, G_MF, G_LF, G_MD, G_LD, G_ME, G_LE = 5, 6, 7, 8, 9, 10, 11, 12
+G_LEN = 13
 E_XD, E_FD, E_PT, E_NRM, E_KE, E_XE, E_FB, E_KINV = 0, 1, 2, 3, 4, 5, 6, 7
 T_T, T_LO, T_HI = 0, 1, 2
 S_TS, S_SUB, S_K, S_ENV, S_STIFF, S_DAMP, S_ENC, S_PNOISE, S_FNOISE = 0, 1, 2, 3, 4, 5, 6, 7, 8
@@ -109,18 +126,12 @@ R_V = R_E + 1
 R_C = R_V + 1
 R_LEN = R_C + 1
 
-# work array of the RK4 hot path: every helper there takes only ``w`` (plus scalars), because
-# each array argument of an inlined call costs a reference-count increment and decrement
+# rows of the work array w (W_LEN, V)
 L_Y = 2 * N + 1
 W_Y = 0  # the integrated state (q, qdot, energy)
 W_YS = W_Y + L_Y  # the state of the current RK4 stage
-W_K1 = W_YS + L_Y
-W_K2 = W_K1 + L_Y
-W_K3 = W_K2 + L_Y
-W_K4 = W_K3 + L_Y
-W_SN0 = W_K4 + L_Y  # sin, cos of the step's base angles
-W_CS0 = W_SN0 + N
-W_SN = W_CS0 + N  # sin, cos of the stage's angles
+W_K1 = W_YS + L_Y  # the four RK4 slopes
+W_SN = W_K1 + 4 * L_Y  # sin, cos of the stage's angles
 W_CS = W_SN + N
 W_H = W_CS + N
 W_HV = W_H + N * N
@@ -128,25 +139,162 @@ W_X = W_HV + N
 W_J = W_X + M
 W_XD = W_J + M * N
 W_FE = W_XD + M
-W_R = W_FE + M
+W_CON = W_FE + M  # 1.0 in contact
+W_R = W_CON + 1
 W_QDD = W_R + N
 W_TAU = W_QDD + N
-W_E = W_TAU + N  # copy of E (8, M), row-major
-W_S = W_E + 8 * M  # copy of S
-W_GE = W_S + S_LEN  # Gaussian elimination scratch (N, N + 1) for N > 3
+W_GQ = W_TAU + N
+W_GE = W_GQ + N  # elimination scratch (N, N + 1) for N > 3
 W_C = W_GE + N * (N + 1)  # run constants (robot_consts)
-W_LEN = W_C + NC
+# per-sample quantities of the controller and the metrics
+W_QT = W_C + NC  # true q, qdot, energy at t_k
+W_XT = W_QT + L_Y  # true x, J, H at t_k
+W_JT = W_XT + M
+W_HT = W_JT + M * N
+W_FT = W_HT + N * N  # true f_e at t_k
+W_FM = W_FT + M  # measured force
+W_XM = W_FM + M  # x, J at the measured q
+W_JM = W_XM + M
+W_GX = W_JM + M * N
+W_UX = W_GX + M
+W_VEL = W_UX + M
+W_VBD = W_VEL + M
+W_THC = W_VBD + M
+W_XPR = W_THC + M
+W_SV = W_XPR + M
+W_WV = W_SV + M
+W_U = W_WV + N
+W_CT = W_U + N  # contact at t_k
+W_VN = W_CT + 1  # V of (27) at t_k
+W_NZ = W_VN + 1  # noise draws (N + M)
+W_G = W_NZ + N + M  # the lane's gains (13 * M)
+W_DEC = W_G + G_LEN * M  # e^{-A T_s}
+W_KAP = W_DEC + M  # kappa of (8)
+W_DET0 = W_KAP + 1
+W_VPR = W_DET0 + 1  # V at the previous sample
+W_ONS = W_VPR + 1  # contact onset seen
+W_WAS = W_ONS + 1  # in contact at the previous sample
+W_ALIVE = W_WAS + 1
+W_ST = W_ALIVE + 1  # status
+W_DONE = W_ST + 1
+W_OUT = W_DONE + 1  # O_LEN accumulators
+W_FIN = W_OUT + O_LEN  # the state where the run stopped (q, qdot, energy)
+W_E = W_FIN + L_Y  # a copy of E (8, M), the same in every lane
+W_E_XD, W_E_FD, W_E_PT, W_E_NRM = W_E, W_E + M, W_E + 2 * M, W_E + 3 * M
+W_E_KE, W_E_XE, W_E_FB, W_E_KINV = W_E + 4 * M, W_E + 5 * M, W_E + 6 * M, W_E + 7 * M
+W_LEN = W_E + 8 * M
 
 GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 MIX1 = np.uint64(0xBF58476D1CE4E5B9)
 MIX2 = np.uint64(0x94D049BB133111EB)
 
+# sin/cos: Cody-Waite reduction by pi/2 in three parts (fdlibm's constants; the first two have
+# 33 significant bits, so n * PIO2_1 and n * PIO2_2 are exact for |n| < 2^20), then fdlibm's
+# minimax polynomials on |r| <= pi/4
+TWO_OVER_PI = 6.36619772367581382433e-01
+PIO2_1 = 1.57079632673412561417e00
+PIO2_2 = 6.07710050630396597660e-11
+PIO2_3 = 2.02226624871116645580e-21
+S1, S2, S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+S4, S5, S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+C1, C2, C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+C4, C5, C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+# expm1: reduction by ln 2 (fdlibm's split: LN2_HI has 32 significant bits), Taylor to t^13
+INV_LN2 = 1.44269504088896338700e00
+LN2_HI = 6.93147180369123816490e-01
+LN2_LO = 1.90821492927058770002e-10
+
+
+@ijit
+def sincos(x):
+    """(sin x, cos x) without libm: branch-free, so lane loops vectorise. Accurate to a few
+    ulp for |x| < 2^20 pi/2 (docs/simulation.md); angles here are a few radians."""
+    n = math.floor(x * TWO_OVER_PI + 0.5)
+    r = ((x - n * PIO2_1) - n * PIO2_2) - n * PIO2_3
+    z = r * r
+    s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))))
+    c = 1.0 - (0.5 * z - z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))))
+    qd = n - 4.0 * math.floor(0.25 * n)  # n mod 4 in floating point (no int64 in SIMD)
+    sn = s if qd == 0.0 else (c if qd == 1.0 else (-s if qd == 2.0 else -c))
+    cs = c if qd == 0.0 else (-s if qd == 1.0 else (-c if qd == 2.0 else s))
+    return sn, cs
+
+
+@ijit
+def vexpm1(y):
+    """e^y - 1 for 0 <= y <= 40 without libm: y = k ln 2 + t, |t| <= ln 2 / 2, Taylor to t^13
+    (truncation < 1e-17 relative), 2^k by exact squarings (no table, no bit casts, no
+    integers: everything stays in SIMD doubles)."""
+    k = math.floor(y * INV_LN2 + 0.5)
+    t = (y - k * LN2_HI) - k * LN2_LO
+    p = t * (
+        1.0
+        + t
+        * (
+            1.0 / 2.0
+            + t
+            * (
+                1.0 / 6.0
+                + t
+                * (
+                    1.0 / 24.0
+                    + t
+                    * (
+                        1.0 / 120.0
+                        + t
+                        * (
+                            1.0 / 720.0
+                            + t
+                            * (
+                                1.0 / 5040.0
+                                + t
+                                * (
+                                    1.0 / 40320.0
+                                    + t
+                                    * (
+                                        1.0 / 362880.0
+                                        + t
+                                        * (
+                                            1.0 / 3628800.0
+                                            + t
+                                            * (
+                                                1.0 / 39916800.0
+                                                + t * (1.0 / 479001600.0 + t / 6227020800.0)
+                                            )
+                                        )
+                                    )
+                                )
+                            )
+                        )
+                    )
+                )
+            )
+        )
+    )
+    # 2^k, 0 <= k <= 58, from the bits of k taken in floating point (exact)
+    f = 1.0
+    sq = 2.0
+    for _ in range(6):
+        h = math.floor(0.5 * k)
+        f *= sq if k - 2.0 * h > 0.0 else 1.0
+        sq *= sq
+        k = h
+    return (f - 1.0) + f * p
+
+
+@ijit
+def vtanh(x):
+    """tanh x = e/(e + 2), e = expm1(2|x|), sign restored; |x| >= 20 gives +-1 (as libm)."""
+    a = min(2.0 * abs(x), 40.0)
+    e = vexpm1(a)
+    return math.copysign(e / (e + 2.0), x)
+
 
 @jit
-def uniform(st):
-    """splitmix64 step -> a double in (0, 1]; seeded, reproducible, no shared state."""
-    st[0] = st[0] + GOLDEN
-    z = st[0]
+def uniform(st, l):
+    """splitmix64 step of lane l -> a double in (0, 1]; seeded, reproducible, per lane."""
+    st[l] = st[l] + GOLDEN
+    z = st[l]
     z = (z ^ (z >> np.uint64(30))) * MIX1
     z = (z ^ (z >> np.uint64(27))) * MIX2
     z = z ^ (z >> np.uint64(31))
@@ -154,27 +302,22 @@ def uniform(st):
 
 
 @jit
-def randn(st):
-    """Standard normal by Box-Muller."""
-    u1 = uniform(st)
-    u2 = uniform(st)
+def randn(st, l):
+    """Standard normal by Box-Muller (libm: once per sample, not in the RK4 loop)."""
+    u1 = uniform(st, l)
+    u2 = uniform(st, l)
     return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
 
 
-@jit
+@ijit
 def sigma(kind, z, L, Mx):
     """sigma_h (44) when kind == 0, else sigma_s (45)-(46)."""
-    if kind == 0:
-        return min(max(z, -Mx), Mx)
-    if abs(z) <= L:
-        return z
-    s = 1.0 if z > 0.0 else -1.0
-    return s * L + (Mx - L) * math.tanh((z - s * L) / (Mx - L))
+    return sat_h(z, L, Mx) if kind == 0 else sat_s(z, L, Mx)
 
 
 @jit
 def sigma_integral(kind, y, L, Mx):
-    """int_0^y sigma(s) ds, closed form, for the monitor V (27)."""
+    """int_0^y sigma(s) ds, closed form, for the monitor V (27) (not in the RK4 loop)."""
     a = abs(y)
     if kind == 0:
         return 0.5 * a * a if a <= Mx else Mx * a - 0.5 * Mx * Mx
@@ -187,470 +330,497 @@ def sigma_integral(kind, y, L, Mx):
 
 
 @ijit
-def solve(A, b, W, out, transpose):
-    """Solve A out = b (or A^T out = b), A of size N; returns det(A) (0: singular, out unset).
+def trig(w):
+    """Sines and cosines of the stage angles w[W_YS:] into w[W_SN:], w[W_CS:]."""
+    for i in range(N):
+        for l in range(V):
+            s, c = sincos(w[W_YS + i, l])
+            w[W_SN + i, l] = s
+            w[W_CS + i, l] = c
+
+
+@ijit
+def solve_rows(w, a0, b0, x0, transpose):
+    """Per lane: solve A x = b (A^T x = b if transpose), A the N x N rows w[a0:] (row-major),
+    b = w[b0:], x into w[x0:]; returns nothing, det A into w[W_GE, :] (0: singular, x unset).
 
     Closed forms for N = 2, 3 (N is a compile-time constant, so the other branches vanish);
-    Gaussian elimination with partial pivoting otherwise.
+    Gaussian elimination with partial pivoting otherwise (not vectorised: pivoting branches).
     """
     if N == 2:
-        a, bb = A[0, 0], (A[1, 0] if transpose else A[0, 1])
-        c, d = (A[0, 1] if transpose else A[1, 0]), A[1, 1]
-        det = a * d - bb * c
-        if det != 0.0:
-            out[0] = (d * b[0] - bb * b[1]) / det
-            out[1] = (a * b[1] - c * b[0]) / det
-        return det
-    if N == 3:
-        for i in range(3):
-            for j in range(3):
-                W[i, j] = A[j, i] if transpose else A[i, j]
-        c00 = W[1, 1] * W[2, 2] - W[1, 2] * W[2, 1]
-        c01 = W[1, 2] * W[2, 0] - W[1, 0] * W[2, 2]
-        c02 = W[1, 0] * W[2, 1] - W[1, 1] * W[2, 0]
-        det = W[0, 0] * c00 + W[0, 1] * c01 + W[0, 2] * c02
-        if det != 0.0:
-            c10 = W[0, 2] * W[2, 1] - W[0, 1] * W[2, 2]
-            c11 = W[0, 0] * W[2, 2] - W[0, 2] * W[2, 0]
-            c12 = W[0, 1] * W[2, 0] - W[0, 0] * W[2, 1]
-            c20 = W[0, 1] * W[1, 2] - W[0, 2] * W[1, 1]
-            c21 = W[0, 2] * W[1, 0] - W[0, 0] * W[1, 2]
-            c22 = W[0, 0] * W[1, 1] - W[0, 1] * W[1, 0]
-            # inverse = adj / det, adj = cofactor^T
-            out[0] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det
-            out[1] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det
-            out[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det
-        return det
-    n = N
-    for i in range(n):
-        for j in range(n):
-            W[i, j] = A[j, i] if transpose else A[i, j]
-        W[i, n] = b[i]
-    det = 1.0
-    for c in range(n):
-        p = c
-        for r in range(c + 1, n):
-            if abs(W[r, c]) > abs(W[p, c]):
-                p = r
-        if p != c:
-            for k in range(n + 1):
-                W[c, k], W[p, k] = W[p, k], W[c, k]
-            det = -det
-        piv = W[c, c]
-        det *= piv
-        if piv == 0.0:
-            return 0.0
-        for r in range(c + 1, n):
-            f = W[r, c] / piv
-            for k in range(c, n + 1):
-                W[r, k] -= f * W[c, k]
-    for i in range(n - 1, -1, -1):
-        s = W[i, n]
-        for k in range(i + 1, n):
-            s -= W[i, k] * out[k]
-        out[i] = s / W[i, i]
-    return det
-
-
-@ijit
-def env_force(w):
-    """f_e of (1) (force the robot exerts on the environment) at x = w[W_X:], xdot = w[W_XD:],
-    into w[W_FE:]; returns 1.0 in contact.
-
-    Plane: penetration d = -n.(x - p) > 0 gives a push k d + c ddot >= 0 along the outward
-    normal n on the robot, so f_e = -(k d + c ddot) n; its magnitude is cut so that every
-    component stays within the bound M_e of (5). Spring: (4), cut componentwise at M_e.
-    """
-    if int(w[W_S + S_ENV]) == 0:
-        pen = 0.0
-        vn = 0.0
-        for j in range(M):
-            nj = w[W_E + E_NRM * M + j]
-            pen -= nj * (w[W_X + j] - w[W_E + E_PT * M + j])
-            vn -= nj * w[W_XD + j]
-        if pen <= 0.0:
-            for j in range(M):
-                w[W_FE + j] = 0.0
-            return 0.0
-        lam = max(w[W_S + S_STIFF] * pen + w[W_S + S_DAMP] * vn, 0.0)
-        for j in range(M):
-            nj = w[W_E + E_NRM * M + j]
-            if nj != 0.0:
-                lam = min(lam, w[W_E + E_FB * M + j] / abs(nj))
-        for j in range(M):
-            w[W_FE + j] = -lam * w[W_E + E_NRM * M + j]
-        return 1.0
-    for j in range(M):
-        fb = w[W_E + E_FB * M + j]
-        f = w[W_E + E_KE * M + j] * (w[W_X + j] - w[W_E + E_XE * M + j])
-        w[W_FE + j] = min(max(f, -fb), fb)
-    return 1.0
-
-
-@ijit
-def solve_plant(w):
-    """qdd = H^-1 r on the work array (closed forms for N = 2, 3; elimination otherwise)."""
-    if N == 2:
-        a, b, c, d = w[W_H], w[W_H + 1], w[W_H + 2], w[W_H + 3]
-        det = a * d - b * c
-        w[W_QDD] = (d * w[W_R] - b * w[W_R + 1]) / det
-        w[W_QDD + 1] = (a * w[W_R + 1] - c * w[W_R]) / det
+        for l in range(V):
+            a, d = w[a0, l], w[a0 + 3, l]
+            bb = w[a0 + 2, l] if transpose else w[a0 + 1, l]
+            c = w[a0 + 1, l] if transpose else w[a0 + 2, l]
+            det = a * d - bb * c
+            b1, b2 = w[b0, l], w[b0 + 1, l]
+            ok = det != 0.0
+            w[x0, l] = (d * b1 - bb * b2) / det if ok else w[x0, l]
+            w[x0 + 1, l] = (a * b2 - c * b1) / det if ok else w[x0 + 1, l]
+            w[W_GE, l] = det
         return
     if N == 3:
-        h00, h01, h02 = w[W_H], w[W_H + 1], w[W_H + 2]
-        h10, h11, h12 = w[W_H + 3], w[W_H + 4], w[W_H + 5]
-        h20, h21, h22 = w[W_H + 6], w[W_H + 7], w[W_H + 8]
-        c00 = h11 * h22 - h12 * h21
-        c01 = h12 * h20 - h10 * h22
-        c02 = h10 * h21 - h11 * h20
-        det = h00 * c00 + h01 * c01 + h02 * c02
-        r0, r1, r2 = w[W_R], w[W_R + 1], w[W_R + 2]
-        w[W_QDD] = (c00 * r0 + (h02 * h21 - h01 * h22) * r1 + (h01 * h12 - h02 * h11) * r2) / det
-        w[W_QDD + 1] = (
-            c01 * r0 + (h00 * h22 - h02 * h20) * r1 + (h02 * h10 - h00 * h12) * r2
-        ) / det
-        w[W_QDD + 2] = (
-            c02 * r0 + (h01 * h20 - h00 * h21) * r1 + (h00 * h11 - h01 * h10) * r2
-        ) / det
+        for l in range(V):
+            h00 = w[a0, l]
+            h11 = w[a0 + 4, l]
+            h22 = w[a0 + 8, l]
+            h01 = w[a0 + 3, l] if transpose else w[a0 + 1, l]
+            h02 = w[a0 + 6, l] if transpose else w[a0 + 2, l]
+            h10 = w[a0 + 1, l] if transpose else w[a0 + 3, l]
+            h12 = w[a0 + 7, l] if transpose else w[a0 + 5, l]
+            h20 = w[a0 + 2, l] if transpose else w[a0 + 6, l]
+            h21 = w[a0 + 5, l] if transpose else w[a0 + 7, l]
+            c00 = h11 * h22 - h12 * h21
+            c01 = h12 * h20 - h10 * h22
+            c02 = h10 * h21 - h11 * h20
+            det = h00 * c00 + h01 * c01 + h02 * c02
+            r0, r1, r2 = w[b0, l], w[b0 + 1, l], w[b0 + 2, l]
+            ok = det != 0.0
+            x1 = (c00 * r0 + (h02 * h21 - h01 * h22) * r1 + (h01 * h12 - h02 * h11) * r2) / det
+            x2 = (c01 * r0 + (h00 * h22 - h02 * h20) * r1 + (h02 * h10 - h00 * h12) * r2) / det
+            x3 = (c02 * r0 + (h01 * h20 - h00 * h21) * r1 + (h00 * h11 - h01 * h10) * r2) / det
+            w[x0, l] = x1 if ok else w[x0, l]
+            w[x0 + 1, l] = x2 if ok else w[x0 + 1, l]
+            w[x0 + 2, l] = x3 if ok else w[x0 + 2, l]
+            w[W_GE, l] = det
         return
     n1 = N + 1
-    for i in range(N):
-        for j in range(N):
-            w[W_GE + i * n1 + j] = w[W_H + i * N + j]
-        w[W_GE + i * n1 + N] = w[W_R + i]
-    for c in range(N):
-        p = c
-        for r in range(c + 1, N):
-            if abs(w[W_GE + r * n1 + c]) > abs(w[W_GE + p * n1 + c]):
-                p = r
-        if p != c:
-            for k in range(n1):
-                a = w[W_GE + c * n1 + k]
-                w[W_GE + c * n1 + k] = w[W_GE + p * n1 + k]
-                w[W_GE + p * n1 + k] = a
-        piv = w[W_GE + c * n1 + c]
-        for r in range(c + 1, N):
-            f = w[W_GE + r * n1 + c] / piv
-            for k in range(c, n1):
-                w[W_GE + r * n1 + k] -= f * w[W_GE + c * n1 + k]
-    for i in range(N - 1, -1, -1):
-        a = w[W_GE + i * n1 + N]
-        for k in range(i + 1, N):
-            a -= w[W_GE + i * n1 + k] * w[W_QDD + k]
-        w[W_QDD + i] = a / w[W_GE + i * n1 + i]
+    g = W_GE + 1  # row W_GE holds det; the (N, N + 1) scratch follows it
+    for l in range(V):
+        for i in range(N):
+            for j in range(N):
+                w[g + i * n1 + j, l] = w[a0 + j * N + i, l] if transpose else w[a0 + i * N + j, l]
+            w[g + i * n1 + N, l] = w[b0 + i, l]
+        det = 1.0
+        for c in range(N):
+            p = c
+            for r in range(c + 1, N):
+                if abs(w[g + r * n1 + c, l]) > abs(w[g + p * n1 + c, l]):
+                    p = r
+            if p != c:
+                for k in range(n1):
+                    a = w[g + c * n1 + k, l]
+                    w[g + c * n1 + k, l] = w[g + p * n1 + k, l]
+                    w[g + p * n1 + k, l] = a
+                det = -det
+            piv = w[g + c * n1 + c, l]
+            det *= piv
+            if piv == 0.0:
+                break
+            for r in range(c + 1, N):
+                f = w[g + r * n1 + c, l] / piv
+                for k in range(c, n1):
+                    w[g + r * n1 + k, l] -= f * w[g + c * n1 + k, l]
+        w[W_GE, l] = det
+        if det != 0.0:
+            for i in range(N - 1, -1, -1):
+                a = w[g + i * n1 + N, l]
+                for k in range(i + 1, N):
+                    a -= w[g + i * n1 + k, l] * w[x0 + k, l]
+                w[x0 + i, l] = a / w[g + i * n1 + i, l]
 
 
 @ijit
-def rhs(w, ko):
+def env_force(w, env, stiff, damp, lam_max):
+    """Per lane: f_e of (1) (force the robot exerts on the environment) at x = w[W_X:], xdot =
+    w[W_XD:], into w[W_FE:]; w[W_CON] = 1.0 in contact.
+
+    Plane: penetration d = -n.(x - p) > 0 gives a push k d + c ddot >= 0 along the outward
+    normal n on the robot, so f_e = -(k d + c ddot) n; its magnitude is cut at ``lam_max`` so
+    that every component stays within the bound M_e of (5). Spring: (4), cut componentwise at
+    M_e.
+    """
+    if env == 0:
+        for l in range(V):
+            pen = 0.0
+            vn = 0.0
+            for j in range(M):
+                nj = w[W_E_NRM + j, 0]
+                pen -= nj * (w[W_X + j, l] - w[W_E_PT + j, 0])
+                vn -= nj * w[W_XD + j, l]
+            inside = pen > 0.0
+            lam = min(max(stiff * pen + damp * vn, 0.0), lam_max)
+            for j in range(M):
+                w[W_FE + j, l] = -lam * w[W_E_NRM + j, 0] if inside else 0.0
+            w[W_CON, l] = 1.0 if inside else 0.0
+        return
+    for l in range(V):
+        for j in range(M):
+            fb = w[W_E_FB + j, 0]
+            f = w[W_E_KE + j, 0] * (w[W_X + j, l] - w[W_E_XE + j, 0])
+            w[W_FE + j, l] = min(max(f, -fb), fb)
+        w[W_CON, l] = 1.0
+
+
+@ijit
+def rhs(w, ko, env, stiff, damp, lam_max):
     """Plant (1) with the environment at the stage state w[W_YS:], plus the supplied power
-    qdot^T tau as state 2N; the derivative goes to w[ko:ko + 2N + 1]."""
+    qdot^T tau as state 2N; the derivative goes to rows w[ko:ko + 2N + 1]."""
+    trig(w)
     robot_plant(w)
     for j in range(M):
-        a = 0.0
+        for l in range(V):
+            a = 0.0
+            for i in range(N):
+                a += w[W_J + j * N + i, l] * w[W_YS + N + i, l]
+            w[W_XD + j, l] = a
+    env_force(w, env, stiff, damp, lam_max)
+    for l in range(V):
+        p = 0.0
         for i in range(N):
-            a += w[W_J + j * N + i] * w[W_YS + N + i]
-        w[W_XD + j] = a
-    env_force(w)
-    p = 0.0
+            a = w[W_TAU + i, l] - w[W_HV + i, l]
+            for j in range(M):
+                a -= w[W_J + j * N + i, l] * w[W_FE + j, l]
+            w[W_R + i, l] = a
+            p += w[W_YS + N + i, l] * w[W_TAU + i, l]
+        w[ko + 2 * N, l] = p
+    solve_rows(w, W_H, W_R, W_QDD, False)
     for i in range(N):
-        a = w[W_TAU + i] - w[W_HV + i]
-        for j in range(M):
-            a -= w[W_J + j * N + i] * w[W_FE + j]
-        w[W_R + i] = a
-        p += w[W_YS + N + i] * w[W_TAU + i]
-    solve_plant(w)
-    for i in range(N):
-        w[ko + i] = w[W_YS + N + i]
-        w[ko + N + i] = w[W_QDD + i]
-    w[ko + 2 * N] = p
+        for l in range(V):
+            w[ko + i, l] = w[W_YS + N + i, l]
+            w[ko + N + i, l] = w[W_QDD + i, l]
 
 
 @ijit
-def shifted_trig(w):
-    """sin/cos of the stage angles w[W_YS:] from those of the base w[W_Y:] by angle addition.
-
-    The stage offset d is tiny (|d| < 0.1 is checked, else libm is called), so sin d and cos d
-    come from their Taylor series to d^11 / d^12 (truncation below 1e-22): one libm pair per
-    RK4 step instead of four, the same values to rounding.
-    """
-    for i in range(N):
-        d = w[W_YS + i] - w[W_Y + i]
-        if abs(d) < 0.1:
-            d2 = d * d
-            sd = d * (
-                1.0
-                - d2
-                / 6.0
-                * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0))))
-            )
-            cd = 1.0 - d2 / 2.0 * (
-                1.0
-                - d2
-                / 12.0
-                * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0))))
-            )
-            w[W_SN + i] = w[W_SN0 + i] * cd + w[W_CS0 + i] * sd
-            w[W_CS + i] = w[W_CS0 + i] * cd - w[W_SN0 + i] * sd
-        else:
-            w[W_SN + i] = math.sin(w[W_YS + i])
-            w[W_CS + i] = math.cos(w[W_YS + i])
-
-
-@ijit
-def rk4(w, dt):
+def rk4(w, dt, env, stiff, damp, lam_max):
     """One classical RK4 step of length dt of the state w[W_Y:], torque w[W_TAU:] held.
 
     The four stages share one call site of ``rhs`` (one inlined copy: compile time).
     """
-    for i in range(N):
-        a = math.sin(w[W_Y + i])
-        b = math.cos(w[W_Y + i])
-        w[W_SN0 + i] = a
-        w[W_CS0 + i] = b
-        w[W_SN + i] = a
-        w[W_CS + i] = b
-    for i in range(L_Y):
-        w[W_YS + i] = w[W_Y + i]
     for stage in range(4):
-        if stage > 0:
-            c = dt if stage == 3 else 0.5 * dt
-            ko = W_K1 + (stage - 1) * L_Y  # the previous stage's slope
+        c = dt if stage == 3 else 0.5 * dt
+        ko = W_K1 + (stage - 1) * L_Y  # the previous stage's slope
+        if stage == 0:
             for i in range(L_Y):
-                w[W_YS + i] = w[W_Y + i] + c * w[ko + i]
-            shifted_trig(w)
-        rhs(w, W_K1 + stage * L_Y)
+                for l in range(V):
+                    w[W_YS + i, l] = w[W_Y + i, l]
+        else:
+            for i in range(L_Y):
+                for l in range(V):
+                    w[W_YS + i, l] = w[W_Y + i, l] + c * w[ko + i, l]
+        rhs(w, W_K1 + stage * L_Y, env, stiff, damp, lam_max)
     for i in range(L_Y):
-        w[W_Y + i] += dt / 6.0 * (w[W_K1 + i] + 2.0 * w[W_K2 + i] + 2.0 * w[W_K3 + i] + w[W_K4 + i])
+        for l in range(V):
+            w[W_Y + i, l] += (
+                dt
+                / 6.0
+                * (
+                    w[W_K1 + i, l]
+                    + 2.0 * w[W_K1 + L_Y + i, l]
+                    + 2.0 * w[W_K1 + 2 * L_Y + i, l]
+                    + w[W_K1 + 3 * L_Y + i, l]
+                )
+            )
+
+
+@ijit
+def kin_at_stage(w):
+    """x, J, g at the angles in w[W_YS:W_YS + N] (into w[W_X:], w[W_J:], w[W_GQ:])."""
+    trig(w)
+    robot_kin_grav(w)
 
 
 @jit
-def run_one(G, q0, qd0, th0, P, seed, E, TQ, S, OUT, FIN, rec):
-    """One closed-loop run from q(0) = q0, qdot(0) = qd0 with the estimate (10) starting at
-    theta(0) = th0 and robot parameters P; metrics into OUT and FIN, samples into rec if it
-    has rows."""
+def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
+    """Runs b0 .. b0 + V - 1 of a batch in lockstep (one lane each): from q(0) = Q0[b],
+    qdot(0) = QD0[b], the estimate (10) at theta(0) = TH0[b], robot parameters P[b], noise
+    seed SEEDS[b]; metrics into OUT[b] and FIN[b], samples into REC[b] if it has rows."""
     Ts = S[S_TS]
     nsub = int(S[S_SUB])
     K = int(S[S_K])
     ctrl = int(S[S_CTRL])
     kp, kf, kd, ke = int(S[S_SATP]), int(S[S_SATF]), int(S[S_SATD]), int(S[S_SATE])
     enc, pn, fn = S[S_ENC], S[S_PNOISE], S[S_FNOISE]
-    w = np.zeros(W_LEN)
+    env, stiff, damp = int(S[S_ENV]), S[S_STIFF], S[S_DAMP]
+    eps, vmax, stopws, sing = S[S_EPS], S[S_VMAX], S[S_STOPWS] > 0.0, S[S_SING]
+    lam_max = np.inf
+    for j in range(M):
+        if E[E_NRM, j] != 0.0:
+            lam_max = min(lam_max, E[E_FB, j] / abs(E[E_NRM, j]))
+    has_rec = REC.shape[1] > 0
+    nrec = REC.shape[0]
+    w = np.zeros((W_LEN, V))
+    st = np.zeros(V, dtype=np.uint64)
     for r_ in range(8):
         for j in range(M):
-            w[W_E + r_ * M + j] = E[r_, j]
-    for i in range(S_LEN):
-        w[W_S + i] = S[i]
-    ys = np.zeros(L_Y)  # per-sample copy of the state
-    q, qd = np.zeros(N), np.zeros(N)
-    Hm = np.zeros((N, N))
-    Jm = np.zeros((M, N))
-    Jq = np.zeros((M, N))
-    W = np.zeros((max(N, M), max(N, M) + 1))
-    qm, gq, u, tau = np.zeros(N), np.zeros(N), np.zeros(N), np.zeros(N)
-    xm, xprev, xt, xdt, fe, fm = (
-        np.zeros(M),
-        np.zeros(M),
-        np.zeros(M),
-        np.zeros(M),
-        np.zeros(M),
-        np.zeros(M),
-    )
-    thc, vel, vbd, gx, ux, s, wv = (
-        np.zeros(M),
-        np.zeros(M),
-        np.zeros(M),
-        np.zeros(M),
-        np.zeros(M),
-        np.zeros(M),
-        np.zeros(M),
-    )
-    st = np.zeros(1, dtype=np.uint64)
-    st[0] = seed
-    robot_consts(P, w)
-    for i in range(N):
-        w[W_Y + i] = q0[i]
-        w[W_Y + N + i] = qd0[i]
-    robot_kin(w, q0, xt, Jq)
-    det0 = abs(solve(Jq, gq, W, wv, False))
-    decay = np.exp(-G[G_A] * Ts)
-    kappa = np.max(G[G_KD])  # kappa of (8) for slope-1 saturations (section 5: max_j k_Dj)
-    for o in range(O_LEN):
-        OUT[o] = 0.0
-    OUT[O_TCON] = -1.0
-    status = ST_OK
-    onset = False
-    was_contact = False
-    Vprev = 0.0
-    done = 0
+            w[W_E + r_ * M + j, 0] = E[r_, j]
+    for l in range(V):
+        b = b0 + l
+        st[l] = SEEDS[b]
+        robot_consts(P[b], w, l)
+        for r_ in range(G_LEN):
+            for j in range(M):
+                w[W_G + r_ * M + j, l] = G[b, r_, j]
+        kap = G[b, G_KD, 0]
+        for j in range(M):
+            kap = max(kap, G[b, G_KD, j])  # kappa of (8), slope-1 saturations (section 5)
+            w[W_DEC + j, l] = math.exp(-G[b, G_A, j] * Ts)
+            w[W_THC + j, l] = TH0[b, j]
+        w[W_KAP, l] = kap
+        for i in range(N):
+            w[W_Y + i, l] = Q0[b, i]
+            w[W_Y + N + i, l] = QD0[b, i]
+            w[W_YS + i, l] = Q0[b, i]
+        w[W_ALIVE, l] = 1.0
+        w[W_OUT + O_TCON, l] = -1.0
+    kin_at_stage(w)
+    solve_rows(w, W_J, W_GQ, W_WV, False)
+    for l in range(V):
+        w[W_DET0, l] = abs(w[W_GE, l])
     for k in range(K):
-        for i in range(L_Y):
-            ys[i] = w[W_Y + i]
-            w[W_YS + i] = ys[i]
-        for i in range(N):
-            q[i] = ys[i]
-            qd[i] = ys[N + i]
-            w[W_SN + i] = math.sin(q[i])
-            w[W_CS + i] = math.cos(q[i])
-        robot_plant(w)  # H, x, J of the true state at t_k (the metrics' and contact's)
-        for j in range(M):
-            xt[j] = w[W_X + j]
-            for i in range(N):
-                Jq[j, i] = w[W_J + j * N + i]
-        for i in range(N):
-            for l in range(N):
-                Hm[i, l] = w[W_H + i * N + l]
-        # --- sensing: encoder quantisation, then additive white noise (section 5)
-        for i in range(N):
-            qm[i] = q[i] if enc <= 0.0 else enc * math.floor(q[i] / enc + 0.5)
-            if pn > 0.0:
-                qm[i] += pn * randn(st)
-        for j in range(M):
-            a = 0.0
-            for i in range(N):
-                a += Jq[j, i] * qd[i]
-            xdt[j] = a
-            w[W_X + j] = xt[j]
-            w[W_XD + j] = a
-        contact = env_force(w)
-        for j in range(M):
-            fe[j] = w[W_FE + j]
-            fm[j] = fe[j] + (fn * randn(st) if fn > 0.0 else 0.0)
-        robot_kin(w, qm, xm, Jm)
-        robot_grav(w, qm, gq)
-        # --- controller (7) at t_k on the measurements
-        det = solve(Jm, gq, W, gx, True)  # g_x = J^-T g (3)
-        if abs(det) < S[S_SING] * det0:
-            status = ST_SING
+        alive = 0
+        for l in range(V):
+            alive += 1 if w[W_ALIVE, l] > 0.0 else 0
+        if alive == 0:
             break
+        # --- the true state at t_k: H, x, J, xdot, f_e (the metrics' and the contact's)
+        for i in range(L_Y):
+            for l in range(V):
+                w[W_QT + i, l] = w[W_Y + i, l]
+                w[W_YS + i, l] = w[W_Y + i, l]
+        trig(w)
+        robot_plant(w)
         for j in range(M):
-            xb = xm[j] - E[E_XD, j]
-            if k == 0:
-                thc[j] = th0[j] - G[G_B, j] * xb  # theta_c(0) from theta(0) = th0 by (10)
-                xprev[j] = xm[j]
-            vbd[j] = (xm[j] - xprev[j]) / Ts  # backward difference (section 5)
-            est = thc[j] + G[G_B, j] * xb  # (10)
-            vel[j] = est if ctrl == 0 else vbd[j]
-            fb = fm[j] - E[E_FD, j]
-            ux[j] = (
-                -sigma(kf, G[G_KF, j] * fb, G[G_LF, j], G[G_MF, j])
-                - sigma(kp, G[G_KP, j] * xb, G[G_LP, j], G[G_MP, j])
-                - sigma(kd, G[G_KD, j] * vel[j], G[G_LD, j], G[G_MD, j])
-                + gx[j]
-                + sigma(ke, fm[j], G[G_LE, j], G[G_ME, j])
-            )
-            # (9) discretised exactly for x_bar held over the sample (zero-order hold)
-            thc[j] = decay[j] * thc[j] - (1.0 - decay[j]) * G[G_B, j] * xb
-            xprev[j] = xm[j]
-        for i in range(N):
-            a = 0.0
+            for l in range(V):
+                a = 0.0
+                for i in range(N):
+                    a += w[W_J + j * N + i, l] * w[W_QT + N + i, l]
+                w[W_XD + j, l] = a
+                w[W_XT + j, l] = w[W_X + j, l]
+        for r_ in range(M * N):
+            for l in range(V):
+                w[W_JT + r_, l] = w[W_J + r_, l]
+        for r_ in range(N * N):
+            for l in range(V):
+                w[W_HT + r_, l] = w[W_H + r_, l]
+        env_force(w, env, stiff, damp, lam_max)
+        for l in range(V):
+            w[W_CT, l] = w[W_CON, l]
             for j in range(M):
-                a += Jm[j, i] * ux[j]
-            u[i] = a  # u = J^T u_x (Assumption 4)
+                w[W_FT + j, l] = w[W_FE + j, l]
+        # --- sensing: encoder quantisation, then additive white noise (section 5)
+        if pn > 0.0 or fn > 0.0:
+            for l in range(V):
+                for i in range(N):
+                    w[W_NZ + i, l] = pn * randn(st, l) if pn > 0.0 else 0.0
+                for j in range(M):
+                    w[W_NZ + N + j, l] = fn * randn(st, l) if fn > 0.0 else 0.0
+        for i in range(N):
+            for l in range(V):
+                q = w[W_QT + i, l]
+                qm = q if enc <= 0.0 else enc * math.floor(q / enc + 0.5)
+                w[W_YS + i, l] = qm + w[W_NZ + i, l] if pn > 0.0 else qm
+        kin_at_stage(w)
+        for j in range(M):
+            for l in range(V):
+                w[W_XM + j, l] = w[W_X + j, l]
+                w[W_FM + j, l] = w[W_FT + j, l] + w[W_NZ + N + j, l] if fn > 0.0 else w[W_FT + j, l]
+        for r_ in range(M * N):
+            for l in range(V):
+                w[W_JM + r_, l] = w[W_J + r_, l]
+        # --- controller (7) at t_k on the measurements
+        solve_rows(w, W_JM, W_GQ, W_GX, True)  # g_x = J^-T g (3)
+        for l in range(V):
+            if w[W_ALIVE, l] > 0.0 and abs(w[W_GE, l]) < sing * w[W_DET0, l]:
+                w[W_ALIVE, l] = 0.0
+                w[W_ST, l] = ST_SING
+                w[W_DONE, l] = k
+                for i in range(L_Y):
+                    w[W_FIN + i, l] = w[W_QT + i, l]
+        for j in range(M):
+            for l in range(V):
+                xm = w[W_XM + j, l]
+                xb = xm - w[W_E_XD + j, 0]
+                bj = w[W_G + G_B * M + j, l]
+                if k == 0:
+                    w[W_THC + j, l] -= bj * xb  # theta_c(0) = theta(0) - B x_bar(0) by (10)
+                    w[W_XPR + j, l] = xm
+                vbd = (xm - w[W_XPR + j, l]) / Ts  # backward difference (section 5)
+                thc = w[W_THC + j, l]
+                est = thc + bj * xb  # (10)
+                vel = est if ctrl == 0 else vbd
+                fm = w[W_FM + j, l]
+                fb = fm - w[W_E_FD + j, 0]
+                gr = W_G + j
+                w[W_UX + j, l] = (
+                    -sigma(kf, w[gr + G_KF * M, l] * fb, w[gr + G_LF * M, l], w[gr + G_MF * M, l])
+                    - sigma(kp, w[gr + G_KP * M, l] * xb, w[gr + G_LP * M, l], w[gr + G_MP * M, l])
+                    - sigma(kd, w[gr + G_KD * M, l] * vel, w[gr + G_LD * M, l], w[gr + G_MD * M, l])
+                    + w[W_GX + j, l]
+                    + sigma(ke, fm, w[gr + G_LE * M, l], w[gr + G_ME * M, l])
+                )
+                # (9) discretised exactly for x_bar held over the sample (zero-order hold)
+                dec = w[W_DEC + j, l]
+                w[W_THC + j, l] = dec * thc - (1.0 - dec) * bj * xb
+                w[W_XPR + j, l] = xm
+                w[W_VEL + j, l] = vel
+                w[W_VBD + j, l] = vbd
+        for i in range(N):
             Ti = TQ[T_T, i]
-            tau[i] = Ti * min(max(a / Ti, -1.0), 1.0)  # (2)
-            w[W_TAU + i] = tau[i]
-            OUT[O_TAU] = max(OUT[O_TAU], abs(tau[i]) / Ti)
-            OUT[O_U] = max(OUT[O_U], abs(a) / Ti)
-        # --- metrics at t_k on the true state
-        V = 0.0
-        for j in range(M):
-            xb = xt[j] - E[E_XD, j]
-            fb = fe[j] - E[E_FD, j]
-            OUT[O_POS] += xb * xb * Ts
-            if contact > 0.0 or onset:
-                OUT[O_FON] += fb * fb * Ts
-            if contact > 0.0:
-                OUT[O_FCON] += fb * fb * Ts
-            kfj, kpj = G[G_KF, j], G[G_KP, j]
-            V += E[E_KINV, j] * sigma_integral(kf, kfj * fb, G[G_LF, j], G[G_MF, j]) / kfj
-            V += sigma_integral(kp, kpj * xb, G[G_LP, j], G[G_MP, j]) / kpj
-            V += 0.5 * kappa * vel[j] * vel[j] / G[G_B, j]
-            s[j] = sigma(kf, kfj * fb, G[G_LF, j], G[G_MF, j]) + sigma(
-                kp, kpj * xb, G[G_LP, j], G[G_MP, j]
-            )
-        solve(Jq, s, W, wv, False)  # wv = J^-1 (s_F + s_P): eps xdot^T H_x s = eps qd^T H wv
-        for i in range(N):
-            for l in range(N):
-                V += Hm[i, l] * qd[i] * (0.5 * qd[l] + S[S_EPS] * wv[l])
-        if contact > 0.0:
-            OUT[O_CONDUR] += Ts
-            if not onset:
-                onset = True
-                OUT[O_TCON] = k * Ts
-            if was_contact:
-                OUT[O_VPAIRS] += 1.0
-                if V > Vprev:
-                    OUT[O_VINC] += 1.0
-        if onset:
-            OUT[O_FONDUR] += Ts
-        was_contact = contact > 0.0
-        Vprev = V
-        OUT[O_EMAX] = max(OUT[O_EMAX], abs(ys[2 * N]))
-        if rec.shape[0] > 0:
-            r = rec[k]
-            r[R_T] = k * Ts
-            r[R_E] = ys[2 * N]
-            r[R_V] = V
-            r[R_C] = contact
-            for i in range(N):
-                r[R_Q + i] = q[i]
-                r[R_QD + i] = qd[i]
-                r[R_U + i] = u[i]
-                r[R_TAU + i] = tau[i]
+            for l in range(V):
+                a = 0.0
+                for j in range(M):
+                    a += w[W_JM + j * N + i, l] * w[W_UX + j, l]
+                w[W_U + i, l] = a  # u = J^T u_x (Assumption 4)
+                w[W_TAU + i, l] = Ti * min(max(a / Ti, -1.0), 1.0)  # (2)
+        # --- metrics at t_k on the true state: V of (27) and its parts
+        for l in range(V):
+            vv = 0.0
             for j in range(M):
-                r[R_X + j] = xt[j]
-                r[R_XD + j] = xdt[j]
-                r[R_FE + j] = fe[j]
-                r[R_FM + j] = fm[j]
-                r[R_VEL + j] = vel[j]
-                r[R_VBD + j] = vbd[j]
+                xb = w[W_XT + j, l] - w[W_E_XD + j, 0]
+                fb = w[W_FT + j, l] - w[W_E_FD + j, 0]
+                gr = W_G + j
+                kfj, kpj = w[gr + G_KF * M, l], w[gr + G_KP * M, l]
+                lf, mf = w[gr + G_LF * M, l], w[gr + G_MF * M, l]
+                lp, mp = w[gr + G_LP * M, l], w[gr + G_MP * M, l]
+                vel = w[W_VEL + j, l]
+                vv += w[W_E_KINV + j, 0] * sigma_integral(kf, kfj * fb, lf, mf) / kfj
+                vv += sigma_integral(kp, kpj * xb, lp, mp) / kpj
+                vv += 0.5 * w[W_KAP, l] * vel * vel / w[gr + G_B * M, l]
+                w[W_SV + j, l] = sigma(kf, kfj * fb, lf, mf) + sigma(kp, kpj * xb, lp, mp)
+            w[W_VN, l] = vv
+        solve_rows(w, W_JT, W_SV, W_WV, False)  # J^-1 (s_F + s_P): eps xdot^T H_x s = eps qd^T H wv
+        for l in range(V):
+            vv = w[W_VN, l]
+            for i in range(N):
+                for i2 in range(N):
+                    vv += (
+                        w[W_HT + i * N + i2, l]
+                        * w[W_QT + N + i, l]
+                        * (0.5 * w[W_QT + N + i2, l] + eps * w[W_WV + i2, l])
+                    )
+            w[W_VN, l] = vv
+        for l in range(V):
+            if w[W_ALIVE, l] <= 0.0:
+                continue
+            o = W_OUT
+            contact = w[W_CT, l] > 0.0
+            onset = w[W_ONS, l] > 0.0
+            for i in range(N):
+                Ti = TQ[T_T, i]
+                w[o + O_TAU, l] = max(w[o + O_TAU, l], abs(w[W_TAU + i, l]) / Ti)
+                w[o + O_U, l] = max(w[o + O_U, l], abs(w[W_U + i, l]) / Ti)
+            for j in range(M):
+                xb = w[W_XT + j, l] - w[W_E_XD + j, 0]
+                fb = w[W_FT + j, l] - w[W_E_FD + j, 0]
+                w[o + O_POS, l] += xb * xb * Ts
+                if contact or onset:
+                    w[o + O_FON, l] += fb * fb * Ts
+                if contact:
+                    w[o + O_FCON, l] += fb * fb * Ts
+            vv = w[W_VN, l]
+            if contact:
+                w[o + O_CONDUR, l] += Ts
+                if not onset:
+                    onset = True
+                    w[W_ONS, l] = 1.0
+                    w[o + O_TCON, l] = k * Ts
+                if w[W_WAS, l] > 0.0:
+                    w[o + O_VPAIRS, l] += 1.0
+                    if vv > w[W_VPR, l]:
+                        w[o + O_VINC, l] += 1.0
+            if onset:
+                w[o + O_FONDUR, l] += Ts
+            w[W_WAS, l] = 1.0 if contact else 0.0
+            w[W_VPR, l] = vv
+            w[o + O_EMAX, l] = max(w[o + O_EMAX, l], abs(w[W_QT + 2 * N, l]))
+            b = b0 + l
+            if has_rec and b < nrec:
+                r = REC[b, k]
+                r[R_T] = k * Ts
+                r[R_E] = w[W_QT + 2 * N, l]
+                r[R_V] = vv
+                r[R_C] = w[W_CT, l]
+                for i in range(N):
+                    r[R_Q + i] = w[W_QT + i, l]
+                    r[R_QD + i] = w[W_QT + N + i, l]
+                    r[R_U + i] = w[W_U + i, l]
+                    r[R_TAU + i] = w[W_TAU + i, l]
+                for j in range(M):
+                    r[R_X + j] = w[W_XT + j, l]
+                    r[R_XD + j] = w[W_XD + j, l]
+                    r[R_FE + j] = w[W_FT + j, l]
+                    r[R_FM + j] = w[W_FM + j, l]
+                    r[R_VEL + j] = w[W_VEL + j, l]
+                    r[R_VBD + j] = w[W_VBD + j, l]
         # --- plant over [t_k, t_k+1]: nsub RK4 steps with tau held
         for _ in range(nsub):
-            rk4(w, Ts / nsub)
-        done = k + 1
-        bad = False
-        for i in range(L_Y):
-            if not math.isfinite(w[W_Y + i]):
-                bad = True
-        if bad:
-            status = ST_NAN
-            break
-        for i in range(N):
-            if abs(w[W_Y + N + i]) > S[S_VMAX]:
-                status = ST_FAST
-            if S[S_STOPWS] > 0.0 and (w[W_Y + i] < TQ[T_LO, i] or w[W_Y + i] > TQ[T_HI, i]):
-                status = ST_WS
-        if status != ST_OK:
-            break
-        OUT[O_EMAX] = max(OUT[O_EMAX], abs(w[W_Y + 2 * N]))
-    OUT[O_STATUS] = status
-    OUT[O_DONE] = done
-    OUT[O_EFIN] = w[W_Y + 2 * N]
-    for i in range(N):
-        q[i] = w[W_Y + i]
-        qd[i] = w[W_Y + N + i]
-    robot_kin(w, q, xt, Jq)
+            rk4(w, Ts / nsub, env, stiff, damp, lam_max)
+        for l in range(V):
+            if w[W_ALIVE, l] <= 0.0:
+                continue
+            w[W_DONE, l] = k + 1
+            status = ST_OK
+            for i in range(L_Y):
+                if not math.isfinite(w[W_Y + i, l]):
+                    status = ST_NAN
+            if status == ST_OK:
+                for i in range(N):
+                    if abs(w[W_Y + N + i, l]) > vmax:
+                        status = ST_FAST
+                    if stopws and (w[W_Y + i, l] < TQ[T_LO, i] or w[W_Y + i, l] > TQ[T_HI, i]):
+                        status = ST_WS
+            if status != ST_OK:
+                w[W_ALIVE, l] = 0.0
+                w[W_ST, l] = status
+                for i in range(L_Y):
+                    w[W_FIN + i, l] = w[W_Y + i, l]
+            else:
+                w[W_OUT + O_EMAX, l] = max(w[W_OUT + O_EMAX, l], abs(w[W_Y + 2 * N, l]))
+    # --- final q, qdot, x, f_e where each run stopped
+    for l in range(V):
+        if w[W_ALIVE, l] > 0.0:
+            for i in range(L_Y):
+                w[W_FIN + i, l] = w[W_Y + i, l]
+        for i in range(2 * N):
+            w[W_YS + i, l] = w[W_FIN + i, l]
+    kin_at_stage(w)
     for j in range(M):
-        a = 0.0
+        for l in range(V):
+            a = 0.0
+            for i in range(N):
+                a += w[W_J + j * N + i, l] * w[W_FIN + N + i, l]
+            w[W_XD + j, l] = a
+    env_force(w, env, stiff, damp, lam_max)
+    for l in range(V):
+        b = b0 + l
+        for o in range(O_LEN):
+            OUT[b, o] = w[W_OUT + o, l]
+        OUT[b, O_STATUS] = w[W_ST, l]
+        OUT[b, O_DONE] = w[W_DONE, l]
+        OUT[b, O_EFIN] = w[W_FIN + 2 * N, l]
         for i in range(N):
-            a += Jq[j, i] * qd[i]
-        w[W_X + j] = xt[j]
-        w[W_XD + j] = a
-    env_force(w)
-    for i in range(N):
-        FIN[i] = q[i]
-        FIN[N + i] = qd[i]
-    for j in range(M):
-        FIN[2 * N + j] = xt[j]
-        FIN[2 * N + M + j] = w[W_FE + j]
+            FIN[b, i] = w[W_FIN + i, l]
+            FIN[b, N + i] = w[W_FIN + N + i, l]
+        for j in range(M):
+            FIN[b, 2 * N + j] = w[W_X + j, l]
+            FIN[b, 2 * N + M + j] = w[W_FE + j, l]
 
 
 @pjit
 def run_batch(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC):
-    """B runs in parallel threads: G (B, 13, M), Q0 (B, N), QD0 (B, N), TH0 (B, M),
-    P (B, max(NP, 1)), SEEDS (B,), OUT (B, O_LEN), FIN (B, 2N + 2M), REC (B, K, R_LEN) or
-    (B, 0, R_LEN). The only entry point, so that one compilation serves single runs (B = 1)
-    and batches alike. Runs share nothing, so a run's result does not depend on the thread
-    count or its position in the batch."""
-    for b in prange(G.shape[0]):
-        run_one(G[b], Q0[b], QD0[b], TH0[b], P[b], SEEDS[b], E, TQ, S, OUT[b], FIN[b], REC[b])
+    """B runs (B a multiple of V) in chunks of V lanes over parallel threads: G (B, 13, M),
+    Q0 (B, N), QD0 (B, N), TH0 (B, M), P (B, max(NP, 1)), SEEDS (B,), OUT (B, O_LEN),
+    FIN (B, 2N + 2M), REC (B' <= B, K, R_LEN) or (B', 0, R_LEN). The only entry point, so that
+    one compilation serves single runs and batches alike."""
+    for c in prange(G.shape[0] // V):
+        run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, c * V)
+
+
+@jit
+def kinematics(P, Q, X, JJ):
+    """x(q) and J(q) of the B rows of Q with parameters P (B, max(NP, 1)), for checks."""
+    w = np.zeros((W_LEN, V))
+    B = Q.shape[0]
+    for c in range(0, B, V):
+        for l in range(V):
+            b = min(c + l, B - 1)
+            robot_consts(P[b], w, l)
+            for i in range(N):
+                w[W_YS + i, l] = Q[b, i]
+        kin_at_stage(w)
+        for l in range(min(V, B - c)):
+            for j in range(M):
+                X[c + l, j] = w[W_X + j, l]
+                for i in range(N):
+                    JJ[c + l, j, i] = w[W_J + j * N + i, l]
