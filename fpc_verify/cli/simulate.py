@@ -91,6 +91,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="TRAJ", help="write the sampled trajectory (.npz or .csv)")
     p.add_argument("--plot", metavar="PNG", help="plot errors, velocities and torques (.png)")
+    p.add_argument(
+        "--replay",
+        metavar="CX.json",
+        help="re-run a counterexample saved by `fpc-verify falsify --out` and check that it "
+        "reproduces bit for bit (exit 1 if not)",
+    )
 
 
 def certification(scenario, samples: int | None) -> dict:
@@ -207,6 +213,10 @@ def _fmt(v, unit=""):
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.replay:
+        from fpc_verify.scale.cli import replay_main
+
+        return replay_main(args)
     sc = load_scenario(args.scenario, args.set)
     out_path = _check_path(args.out, "--out", (".npz", ".csv"))
     plot_path = _check_path(args.plot, "--plot", (".png",))

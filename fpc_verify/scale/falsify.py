@@ -48,6 +48,7 @@ from fpc_verify.scale.runs import Runs, RunSettings, full_batch, record_batch
 KINDS = ("saturation", "lyapunov", "workspace", "convergence")
 REFUTED, NOT_REFUTED = "refuted (by simulation)", "not refuted"
 CHUNK = 256
+DIVERGED = 1e9  # the convergence score of a run that diverged
 LYAP_DIVISOR, LYAP_SAMPLES = 20, 20
 FORMAT = "fpc-verify counterexample 1"
 
@@ -284,7 +285,7 @@ def evaluate(robot, scenario, runs: Runs, settings: RunSettings, ctx: dict) -> d
         )
         far = np.maximum(e0, 0.5 * ctx["span"])
         conv = np.where(status == "ok", ef - far, -np.inf)
-        conv = np.where((status == "nan") | (status == "diverged"), np.inf, conv)
+        conv = np.where((status == "nan") | (status == "diverged"), DIVERGED, conv)
         scores["convergence"] = conv
     return {
         "scores": {k: v.tolist() for k, v in scores.items()},
@@ -386,7 +387,7 @@ def describe(sc, kind: str, run: dict, value: float, extra: str = "") -> str:
         "workspace": f"q leaves the workspace box {extra}",
         "convergence": (
             "diverges (non-finite state or runaway joint speed)"
-            if math.isinf(value)
+            if value >= DIVERGED
             else f"ends {value:.3g} m beyond max(start distance, half the span of x(W)) from "
             "the equilibrium (17)"
         ),
