@@ -51,7 +51,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler's workers"
     )
-    p.add_argument("--workers", type=int, help="local cluster size (default: the cores)")
+    p.add_argument(
+        "--workers", type=int, help="local cluster size (default: the cores; 0: here, no Dask)"
+    )
     p.add_argument(
         "--falsify",
         type=int,

@@ -34,8 +34,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     ``LocalCluster`` of ``workers`` single-threaded worker processes (default: the cores)."""
     from distributed import Client, LocalCluster
 
-    if workers is not None and workers < 1:
-        raise InputError("command line", "--workers", f"must be a positive integer, got {workers}")
+    if workers is not None and workers < 0:
+        raise InputError("command line", "--workers", f"must be >= 0, got {workers}")
     if scheduler is not None:
         if scheduler.count(":") < 1:
             raise InputError(
@@ -53,7 +53,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             client.close()
         return
     cluster = LocalCluster(
-        n_workers=workers or default_workers(),
+        n_workers=workers if workers else default_workers(),
         threads_per_worker=1,
         processes=True,
         host="127.0.0.1",

@@ -90,8 +90,7 @@ def figure(df: pd.DataFrame, fx: str, fy: str, title: str = ""):
     lim = float(np.nanmax(np.abs(vals))) if vals.notna().any() else 1.0
     lim = lim if lim > 0 else 1.0
     norm = TwoSlopeNorm(vmin=-lim, vcenter=0.0, vmax=lim)
-    cmap = plt.get_cmap("RdYlGn").copy()
-    cmap.set_bad("lightgrey")
+    cmap = plt.get_cmap("RdYlGn").with_extremes(bad="lightgrey")
     xs, ys, Z, cert, err, fail = _cells(df, fx, fy)
     is_grid = len(xs) * len(ys) <= 4 * len(df)
     if is_grid:

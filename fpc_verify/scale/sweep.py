@@ -205,7 +205,8 @@ def sweep(
         already there with status ``ok`` (error rows are computed again).
     scheduler, workers, client
         ``tcp://HOST:PORT`` of a running Dask scheduler, or the size of the local cluster
-        (default: the cores); or an existing ``distributed.Client``.
+        (default: the cores; 0: in this process, without Dask); or an existing
+        ``distributed.Client`` (``False``: in this process).
     falsify
         K > 0: K falsification runs (:func:`fpc_verify.scale.falsify`) per point that is not
         certified, with ``falsify_budget`` seconds each.
@@ -241,7 +242,15 @@ def sweep(
     total, count = len(points), len(points) - len(todo)
     complete = False
     try:
-        if todo:
+        if todo and (client is False or (workers == 0 and scheduler is None)):
+            for row in _run_here(
+                str(scenario), list(set), todo, samples, sound, falsify, falsify_budget
+            ):
+                count += 1
+                writer.add(row)
+                if on_row is not None:
+                    on_row(row, count, total)
+        elif todo:
             with _maybe_client(client, scheduler, workers) as cl:
                 for row in _run(
                     cl, str(scenario), list(set), todo, samples, sound, falsify, falsify_budget
@@ -320,6 +329,31 @@ def _run(client, path, base, todo, samples, sound, falsify, budget):
             meta[g.key] = (head, slim, robot_f)
             ac.add(g)
             continue
+        yield row
+
+
+def _run_here(path, base, todo, samples, sound, falsify, budget):
+    """The same work in this process, without Dask (``workers=0``)."""
+    from fpc_verify.model.scenario import load_scenario
+
+    groups: dict[tuple, tuple] = {}
+    for i, p in todo:
+        head = {"point": i, **p}
+        try:
+            sc = load_scenario(path, overrides(path, p, base))
+        except InputError as exc:
+            yield {**head, **error_row(exc), "time_s": 0.0}
+            continue
+        gk = (sc.robot.source, sc.workspace)
+        if gk not in groups:
+            groups[gk] = (sc.robot, constants_task(sc.robot, sc.workspace, samples, sound))
+        robot, bounds = groups[gk]
+        slim = dataclasses.replace(sc, robot=None)
+        row = {**head, **certify_task(robot, bounds, slim, samples, sound)}
+        if falsify and row.get("status") == "ok" and row["verdict"] != "certified":
+            from fpc_verify.scale.falsify import falsify_task
+
+            row = falsify_task(robot, slim, falsify, budget, row)
         yield row
 
 
