@@ -9,6 +9,8 @@
 
 from __future__ import annotations
 
+from fpc_verify.scale.falsify import Counterexample, FalsifyResult, Vary, falsify
+from fpc_verify.scale.replay import Replay, replay
 from fpc_verify.scale.sweep import sweep
 
-__all__ = ["sweep"]
+__all__ = ["Counterexample", "FalsifyResult", "Replay", "Vary", "falsify", "replay", "sweep"]
