@@ -227,7 +227,7 @@ def _same_verdicts(tmp_path, n, scheduler, workers):
 
 
 def test_sweep_here_and_on_a_scheduler_agree(tmp_path, scheduler):
-    _same_verdicts(tmp_path, 3, scheduler, workers=0)  # this process vs two dask workers
+    _same_verdicts(tmp_path, 2, scheduler, workers=0)  # this process vs two dask workers
 
 
 @pytest.mark.slow
