@@ -110,6 +110,20 @@ def test_api_returns_a_counterexample_dataclass():
     assert d["format"].startswith("fpc-verify counterexample") and "seed" in d["run"]
 
 
+def test_varied_parameters_are_saved_and_replayed(tmp_path, capsys):
+    r = falsify(
+        WEAK, runs=256, budget=30, checks=("saturation",), vary="parameters=5%", client=False
+    )
+    cx = r.counterexample
+    nominal = make_box(load_scenario(WEAK), Vary()).p0
+    assert cx is not None and not np.allclose(cx.run["params"], nominal)
+    assert np.allclose(cx.run["params"], nominal, rtol=0.05 + 1e-12)
+    p = tmp_path / "cx.json"
+    cx.save(p)
+    assert main(["simulate", str(WEAK), "--replay", str(p), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["reproduced"] is True
+
+
 def test_replay_detects_a_tampered_file(tmp_path, capsys):
     r = falsify(WEAK, runs=256, budget=30, checks=("saturation",), client=False)
     d = r.counterexample.to_dict()

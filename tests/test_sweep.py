@@ -245,3 +245,33 @@ def test_sweep_falsify_marks_uncertified_points(tmp_path):
     assert len(df) == 1 and (df["verdict"] == "not certified").all()
     assert df["falsified"].str.startswith("refuted (by simulation)").all()
     assert df["violation"].notna().all()
+
+
+@pytest.mark.parametrize("random", [False, True])
+def test_map_of_a_grid_and_of_a_random_design(tmp_path, random):
+    from fpc_verify.scale.plot import write_map
+
+    rng = __import__("numpy").random.default_rng(0)
+    if random:
+        kd, me = rng.uniform(1, 10, 30), rng.uniform(11, 13, 30)
+    else:
+        g = [(a, b) for a in (1.0, 2.0, 4.0, 8.0) for b in (11.0, 12.0, 13.0)]
+        kd, me = [a for a, _ in g], [b for _, b in g]
+    mm = [0.1 - 0.02 * a - 0.05 * (b - 11) for a, b in zip(kd, me, strict=True)]
+    df = pd.DataFrame(
+        {
+            "point": range(len(kd)),
+            "gains.K_D": kd,
+            "gains.M_E": me,
+            "status": ["error" if i == 3 else "ok" for i in range(len(kd))],
+            "verdict": [
+                "error" if i == 3 else ("certified" if m > 0 else "not certified")
+                for i, m in enumerate(mm)
+            ],
+            "min_margin": [None if i == 3 else m for i, m in enumerate(mm)],
+        }
+    )
+    for suffix in (".png", ".svg"):
+        write_map(df, tmp_path / f"m{suffix}", "gains.K_D", "gains.M_E", "test")
+        assert (tmp_path / f"m{suffix}").stat().st_size > 1000
+    assert "certified" in (tmp_path / "m.svg").read_text()
