@@ -196,7 +196,7 @@ def scheduler():
                 if time.monotonic() > deadline:
                     raise
                 time.sleep(0.5)
-        yield addr
+        yield addr, procs
     finally:
         for p in reversed(procs):
             p.terminate()
@@ -226,13 +226,30 @@ def _same_verdicts(tmp_path, n, scheduler, workers):
     assert (tmp_path / "map.png").stat().st_size > 1000
 
 
-def test_sweep_here_and_on_a_scheduler_agree(tmp_path, scheduler):
-    _same_verdicts(tmp_path, 2, scheduler, workers=0)  # this process vs two dask workers
+def test_sweep_here_and_on_a_scheduler_agree(tmp_path, scheduler, capsys):
+    _same_verdicts(tmp_path, 2, scheduler[0], workers=0)  # this process vs two dask workers
+    # falsify on the same workers: the counterexample replays bit for bit in this process
+    weak, cx = ROOT / "tests" / "data" / "falsify_scara_weak.toml", tmp_path / "cx.json"
+    argv = [
+        "falsify",
+        str(weak),
+        "--scheduler",
+        scheduler[0],
+        "--runs",
+        "512",
+        "--checks",
+        "saturation",
+        "--out",
+        str(cx),
+    ]
+    assert main(argv) == 1
+    assert main(["simulate", str(weak), "--replay", str(cx)]) == 0
+    assert "reproduced bit for bit" in capsys.readouterr().out
 
 
 @pytest.mark.slow
 def test_sweep_10x10_local_and_on_a_scheduler_agree(tmp_path, scheduler):
-    _same_verdicts(tmp_path, 10, scheduler, workers=2)  # a LocalCluster vs two dask workers
+    _same_verdicts(tmp_path, 10, scheduler[0], workers=2)  # a LocalCluster vs two dask workers
 
 
 def test_sweep_falsify_marks_uncertified_points(tmp_path):
@@ -275,3 +292,22 @@ def test_map_of_a_grid_and_of_a_random_design(tmp_path, random):
         write_map(df, tmp_path / f"m{suffix}", "gains.K_D", "gains.M_E", "test")
         assert (tmp_path / f"m{suffix}").stat().st_size > 1000
     assert "certified" in (tmp_path / "m.svg").read_text()
+
+
+@pytest.mark.slow
+def test_a_worker_that_dies_loses_no_row(tmp_path, scheduler):
+    """Kill one of the two workers after the first rows: its chunks are resubmitted."""
+    from fpc_verify.scale import sweep
+
+    addr, procs = scheduler
+    killed = []
+
+    def on_row(row, done, total):
+        if done == 2 and not killed:
+            procs[1].kill()
+            killed.append(True)
+
+    df = sweep(
+        SPRING, _grid(4)[1::2], samples=300, scheduler=addr, on_row=on_row, out=tmp_path / "t.csv"
+    )
+    assert killed and len(df) == 16 and (df["status"] == "ok").all()

@@ -619,14 +619,19 @@ def _cma(
     gens = 0
     while left > 0 and time.monotonic() < deadline and es:
         asks = {k: np.array(e.ask()) for k, e in es.items()}
-        parts = [box.runs(Z, seeds(len(Z))) for Z in asks.values()]
-        evs = run_chunks(parts, settings, ctx, deadline)
-        if len(evs) < len(parts):
+        Zall = np.concatenate(list(asks.values()))
+        allruns = box.runs(Zall, seeds(len(Zall)))  # one generation of every kind: one chunk
+        evs = run_chunks([allruns], settings, ctx, deadline)
+        if not evs:
             break
-        absorb(parts, list(asks.values()), evs)
-        for (k, Z), ev in zip(asks.items(), evs, strict=True):
-            f = -np.nan_to_num(np.asarray(ev["scores"][k], dtype=float), neginf=-1e30)
+        absorb([allruns], [Zall], evs)
+        a = 0
+        for k, Z in asks.items():
+            sc_k = np.asarray(evs[0]["scores"][k][a : a + len(Z)], dtype=float)
+            a += len(Z)
+            f = -np.nan_to_num(sc_k, neginf=-1e30)
             es[k].tell(list(Z), np.nan_to_num(f, posinf=1e30).tolist())
+        parts = [allruns]
         left -= sum(len(p) for p in parts)
         gens += 1
         es = {k: e for k, e in es.items() if not e.stop()}
