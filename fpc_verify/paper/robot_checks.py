@@ -47,6 +47,7 @@ from fpc_verify.kernel.identities import (
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.model.robot import Robot
 from fpc_verify.model.symbolic import JointModel, TaskModel, time_derivative
+from fpc_verify.paper.joint_lyapunov import joint_vdot_identity
 
 
 @dataclass(frozen=True)
@@ -252,6 +253,16 @@ def check_robot(
     Hd = jm.Hdot
     st, ev = _identity_both(Hd - jm.C - jm.C.T, vals, "Hdot - C - C^T", extra=qd)
     add("Hdot=C+C^T", "Hdot = C + C^T for the Christoffel C (Appendix A's premise)", t0, st, ev)
+
+    t0 = time.perf_counter()
+    st, ev = _guarded(joint_vdot_identity, robot)
+    add(
+        "P1p.joint",
+        "Proposition 1': dV'/dt = -qdot^T F qdot - s_D^T B^-1 A theta in joint space (no J^-1)",
+        t0,
+        st,
+        ev,
+    )
 
     if robot.C_given is not None:
         Cg = robot.C_given
