@@ -13,9 +13,10 @@ import sympy as sp
 from fpc_verify.kernel.status import PROVED, REFUTED
 from fpc_verify.model.robot import load_robot
 from fpc_verify.model.symbolic import JointModel
-from fpc_verify.paper.joint_lyapunov import joint_vdot_identity
+from fpc_verify.paper.joint_lyapunov import joint_vdot_identity, wall_vdot_identity
 from fpc_verify.paper.proof import run_step
 from fpc_verify.paper.proofs import proposition1_prime as p1p
+from fpc_verify.paper.proofs import proposition1_wall as p1w
 from fpc_verify.paper.proofs._checks import identity
 from tests.conftest import ROBOTS
 
@@ -77,3 +78,31 @@ def test_joint_space_identity_sees_the_energy_of_C_and_nothing_else():
 def test_display_claims_print():
     for s in p1p.steps():
         assert isinstance(s.claim(), sp.Basic)
+
+
+# -- Proposition 1'': the wall-frame statement --------------------------------------------------
+
+
+@pytest.mark.parametrize("sid", ["P1w.cont", "P1w.mono", "P1w.Vc", "P1w.neg"])
+def test_wall_steps_are_proved(sid):
+    r = run_step({s.id: s for s in p1w.steps()}[sid])
+    assert r.status == PROVED, r.evidence
+
+
+@pytest.mark.parametrize("controller, filt", [(False, True), (True, False)])
+def test_wall_identity_needs_controller_and_filter_in_the_wall_frame(controller, filt):
+    out = identity(lambda c: p1w.wall_rate(c, controller, filt), ms=(2,))
+    assert out.status == REFUTED, out.evidence
+
+
+def test_wall_slopes_refute_a_wrong_claimed_slope(monkeypatch):
+    axis = p1w.axis()
+    wrong = axis.outside(False)
+    monkeypatch.setattr(p1w._Axis, "outside", lambda self, psi_identity: wrong + self.r)
+    assert run_step({s.id: s for s in p1w.steps()}["P1w.mono"]).status == REFUTED
+
+
+@pytest.mark.parametrize("name", ["scara.toml", "anthropomorphic3.toml"])
+def test_wall_joint_identity_per_robot(name):
+    status, evidence = wall_vdot_identity(load_robot(ROBOTS / name))
+    assert status == PROVED, evidence

@@ -47,7 +47,7 @@ from fpc_verify.kernel.identities import (
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.model.robot import Robot
 from fpc_verify.model.symbolic import JointModel, TaskModel, time_derivative
-from fpc_verify.paper.joint_lyapunov import joint_vdot_identity
+from fpc_verify.paper.joint_lyapunov import joint_vdot_identity, wall_vdot_identity
 
 
 @dataclass(frozen=True)
@@ -263,6 +263,18 @@ def check_robot(
         st,
         ev,
     )
+
+    if len(robot.x) in (2, 3):
+        t0 = time.perf_counter()
+        st, ev = _guarded(wall_vdot_identity, robot)
+        add(
+            "P1w.joint",
+            "Proposition 1'': dV_c/dt = -qdot^T F qdot - s_D^T B^-1 A theta in joint space at a "
+            "symbolic wall orientation (no J^-1)",
+            t0,
+            st,
+            ev,
+        )
 
     if robot.C_given is not None:
         Cg = robot.C_given
