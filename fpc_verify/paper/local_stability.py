@@ -22,6 +22,7 @@ contact and the linearised loop there:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import sympy as sp
 from flint import arb, arb_mat, ctx, fmpq
@@ -67,7 +68,7 @@ class LocalStability:
 
 
 def _enc(a: arb) -> tuple[float, float]:
-    return (lo_float(a), hi_float(a))
+    return (float(lo_float(a)), float(hi_float(a)))
 
 
 def _diag(v) -> list[list[arb]]:
@@ -227,12 +228,12 @@ def positive_definite(S: arb_mat) -> bool:
     return True
 
 
-def lyapunov_holds(M: arb_mat, P_rational: list[list[fmpq]]) -> bool:
+def lyapunov_holds(M: arb_mat, P_rational: list[list[Fraction]]) -> bool:
     """P > 0 and -(M^T P + P M) > 0 for every M in the enclosure (P exact rational, symmetric)."""
     n = len(P_rational)
     if any(P_rational[i][j] != P_rational[j][i] for i in range(n) for j in range(n)):
         return False
-    P = arb_mat([[arb(v) for v in row] for row in P_rational])
+    P = arb_mat([[arb(fmpq(v.numerator, v.denominator)) for v in row] for row in P_rational])
     return positive_definite(P) and positive_definite(-(M.transpose() * P + P * M))
 
 
@@ -289,7 +290,11 @@ def eigen_text(M: arb_mat) -> tuple[str, ...]:
         ev = acb_mat(M.mid()).eig(algorithm="rump")
     except ValueError:
         return ()
-    return tuple(f"{e.real.str(6, radius=False)} {e.imag.str(6, radius=False)}i" for e in ev)
+    out = []
+    for e in ev:
+        re, im = float(e.real.mid()), float(e.imag.mid())
+        out.append(f"{re:.6g}" if im == 0 else f"{re:.6g} {'+' if im > 0 else '-'} {abs(im):.6g}i")
+    return tuple(out)
 
 
 def local_verdict(sc, q0, propose_P) -> LocalStability:
@@ -323,7 +328,7 @@ def local_verdict(sc, q0, propose_P) -> LocalStability:
                 NOT_REFUTED, statement, "the equilibrium q* is not inside the workspace", **base
             )
         M = jacobian_enclosure(sc, Q)
-        base["q_star"] = tuple((v - rad, v + rad) for v in q_t)
+        base["q_star"] = tuple((float(v) - rad, float(v) + rad) for v in q_t)
         eig = eigen_text(M)
         P = propose_P([[float(M[i, j].mid()) for j in range(M.ncols())] for i in range(M.nrows())])
         if P is not None and lyapunov_holds(M, P):

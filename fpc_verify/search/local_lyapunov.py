@@ -80,3 +80,56 @@ def search_unstable(sc, q0, angles, K_F_grid):
             if np.linalg.eigvals(Mm).real.max() > 0:
                 return angle, kf, var
     return None
+
+
+def diverging_run(sc, q_star, offset: float = 1e-3, duration: float = 4.0) -> dict:
+    """Simulate from ``offset`` metres off the equilibrium (noise and quantisation off).
+
+    The start moves x along the wall's tangent (the contact stays active); the result is the
+    concrete run the simulator prints: max |x - x*| against the offset.
+    """
+    from fpc_verify.model.symbolic import NumericModel
+    from fpc_verify.sim.simulate import simulate
+
+    nm = NumericModel(sc.robot, task=False)
+    q_star = np.asarray(q_star, dtype=float)
+    x_star = nm.x(q_star).ravel()
+    n = np.asarray(sc.environment.normal, dtype=float)
+    t = np.array([-n[1], n[0]]) if len(n) == 2 else np.cross(n, [0.0, 0.0, 1.0])
+    t = offset * t / np.linalg.norm(t)
+    J = nm.J(q_star).reshape(len(x_star), -1)
+    q0 = q_star + np.linalg.solve(J, t)
+    quiet = dataclasses.replace(
+        sc.sensors, encoder_counts=None, position_noise=0.0, force_noise=0.0
+    )
+    run = dataclasses.replace(sc, q0=tuple(map(float, q0)), sensors=quiet, duration=duration)
+    res = simulate(run)
+    dev = np.linalg.norm(res.trajectory.x - x_star, axis=1)
+    return {
+        "q0_rad": [float(v) for v in q0],
+        "offset_m": offset,
+        "max_deviation_m": float(dev.max()),
+        "growth": float(dev.max() / offset),
+        "t_max_s": float(res.trajectory.t[int(dev.argmax())]),
+        "stopped": res.status if hasattr(res, "status") else "",
+    }
+
+
+def world_frame_verdict(sc, q0, offsets=(1e-3, 1e-5, 1e-7)):
+    """:func:`~fpc_verify.paper.local_stability.local_verdict` with the SDP proposer, and for an
+    unstable equilibrium the simulated runs as witnesses (1 mm first, then closer starts: far
+    from q* the saturations may bound the motion in a limit cycle that still never converges)."""
+    from fpc_verify.kernel.status import REFUTED
+    from fpc_verify.paper.local_stability import local_verdict
+
+    v = local_verdict(sc, q0, propose_lyapunov)
+    if v.status != REFUTED or v.q_star is None:
+        return v
+    q_star = [0.5 * (a + b) for a, b in v.q_star]
+    runs = [diverging_run(sc, q_star, offset=o) for o in offsets]
+    best = max(runs, key=lambda r: r["growth"])
+    text = (
+        f"; simulated: from {best['offset_m']:g} m off x*, |x - x*| reaches "
+        f"{best['max_deviation_m']:.3g} m ({best['growth']:.3g}x) by t = {best['t_max_s']:g} s"
+    )
+    return dataclasses.replace(v, evidence=v.evidence + text, witness={"runs": runs})

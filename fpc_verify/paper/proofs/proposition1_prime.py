@@ -29,7 +29,15 @@ import sympy as sp
 
 from fpc_verify.kernel.status import PROVED
 from fpc_verify.paper.proof import Outcome, Step
-from fpc_verify.paper.proofs._checks import argument, both, certificate, identity, show, show_all
+from fpc_verify.paper.proofs._checks import (
+    CONVEX_MIN,
+    argument,
+    both,
+    certificate,
+    identity,
+    show,
+    show_all,
+)
 from fpc_verify.paper.proofs._setting import HALF
 
 TITLE = "Proposition 1': the spring (4) without condition (25)"
@@ -44,6 +52,7 @@ GSF_D = "sigma_Dj GSFs (Definition 1); no (8), no (25)"
 POS = "K_F, K_P, K_D, A, B positive definite diagonal"
 P7 = "Property 7: Hdot_x = C_x + C_x^T"
 P6 = "Property 6: F_x >= f_m I"
+LASALLE = "LaSalle's invariance principle (Khalil, Nonlinear Systems, 3rd ed., Thm 4.4)"
 
 
 # -- formulas ------------------------------------------------------------------------------------
@@ -225,6 +234,7 @@ def steps() -> list[Step]:
             assumes=("Property 4", GSF_FP, GSF_D, POS),
             printed=False,
             uses=("P1p.eq", "P1.17c"),
+            cites=CONVEX_MIN,
         ),
         S(
             "P1p.37",
@@ -261,5 +271,6 @@ def steps() -> list[Step]:
             ),
             printed=False,
             uses=("P1p.pos", "P1p.neg", "P1p.37", "P1p.33", "P1.17c"),
+            cites=LASALLE,
         ),
     ]

@@ -26,9 +26,9 @@ import sympy as sp
 from fpc_verify.kernel.identities import check_identity
 from fpc_verify.kernel.status import PROVED
 from fpc_verify.paper.proof import Outcome, Step
-from fpc_verify.paper.proofs._checks import argument, certificate, identity, show
+from fpc_verify.paper.proofs._checks import IVT, argument, certificate, identity, show
 from fpc_verify.paper.proofs._setting import HALF, saturation_classes
-from fpc_verify.paper.proofs.proposition1_prime import W, decrease, fneg, tneg
+from fpc_verify.paper.proofs.proposition1_prime import LASALLE, W, decrease, fneg, tneg
 from fpc_verify.paper.wall import rotation, st_primitive, wall_angles
 
 TITLE = "Proposition 1'': a frictionless plane, unilateral contact, wall-frame controller"
@@ -40,6 +40,7 @@ FRAME = "controller (7), (9)-(10) in the wall frame z = R x, gains positive diag
 NO_SAT = "no input saturation (prove it with (41) and psi = s_E)"
 PSI = "psi = identity, or psi = s_E nondecreasing and 1-Lipschitz (saturation checker)"
 GSF = "sigma_Fj, sigma_Pj SI-GSFs, sigma_Dj GSFs (Definition 1)"
+FTC = "fundamental theorem of calculus (Rudin, Principles of Mathematical Analysis, Thm 6.21)"
 
 
 # -- the normal axis: St_n(r) on both sides of the contact point r = p ----------------------------
@@ -194,6 +195,7 @@ def steps() -> list[Step]:
             assumes=(WALL, PSI, GSF, "the root conditions named in the evidence"),
             printed=False,
             uses=("P1w.cont", "P1w.mono"),
+            cites=IVT,
         ),
         S(
             "P1w.U",
@@ -208,6 +210,7 @@ def steps() -> list[Step]:
             assumes=(WALL, PSI),
             printed=False,
             uses=("P1w.cont", "P1w.mono", "P1w.root"),
+            cites=FTC,
         ),
         S(
             "P1w.Vc",
@@ -257,5 +260,6 @@ def steps() -> list[Step]:
             ),
             printed=False,
             uses=("P1w.root", "P1w.U", "P1w.Vc", "P1w.neg"),
+            cites=LASALLE,
         ),
     ]
