@@ -121,3 +121,28 @@ def test_table4_in_the_wall_frame_starts_above_its_level():
     v0 = storage_upper_bound(axes, zp, zs, sc.q0, arb(0))
     assert lv.lower <= _boundary_min(axes, zp, zs, sc.workspace) + 1e-12
     assert v0 > 5 * lv.upper
+
+
+def test_the_critical_point_search_finds_an_equilibrium_it_was_not_told_about():
+    """With q* withheld, the search reports the true equilibrium as a second critical point,
+    with storage ~0: the machinery that prints obstructions sees real equilibria."""
+    import dataclasses
+
+    from fpc_verify.paper.equilibrium import _FloatKinematics
+    from fpc_verify.paper.level_sets import wall_frame
+    from fpc_verify.search.obstructions import critical_points
+
+    sc = load_scenario(ROBOTS / "scara_experiment.toml")
+    axes = wall_axes(sc)
+    _, zp = wall_maps(sc.robot, sc.environment.normal)
+    zs = [ax.root(-5, 5) for ax in axes]
+    R = [[float(v.mid()) for v in row] for row in wall_frame(sc.environment.normal)]
+    W = tuple((np.deg2rad(a), np.deg2rad(b)) for a, b in ((50, 90), (-70, -40)))
+    sc = dataclasses.replace(sc, workspace=W)
+    far = np.deg2rad([0.0, 0.0])
+    obs = critical_points(axes, R, _FloatKinematics(sc.robot), zp, zs, W, far, starts=3)
+    assert len(obs) == 1 and obs[0].kind == "another preimage of z*"
+    assert obs[0].storage[0] <= 0 <= obs[0].storage[1] + 1e-12
+    x = np.asarray(_FloatKinematics(sc.robot).x(np.array(obs[0].q)))
+    z = np.asarray(R) @ x
+    assert abs(z[0] - float(zs[0].mid())) < 1e-9 and abs(z[1] - float(zs[1].mid())) < 1e-9
