@@ -1,0 +1,135 @@
+"""Untrusted proposers for :mod:`fpc_verify.paper.local_stability`.
+
+* :func:`propose_lyapunov`: an SDP (cvxpy + clarabel) for P > 0 with M^T P + P M < 0 at the
+  midpoint Jacobian, rounded to rationals. The kernel-side check decides.
+* :func:`search_unstable`: a scan over wall orientations and anisotropic K_F for a world-frame
+  SCARA scenario whose midpoint Jacobian has an eigenvalue with positive real part; the verdict
+  on what it finds is again :func:`fpc_verify.paper.local_stability.local_verdict`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from fractions import Fraction
+
+import numpy as np
+
+
+def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[list[Fraction]] | None:
+    """A rational symmetric P with P >= I and M^T P + P M <= -margin I at the midpoint, or None."""
+    import cvxpy as cp
+
+    M = np.asarray(M_mid, dtype=float)
+    if not np.all(np.isfinite(M)) or np.linalg.eigvals(M).real.max() >= 0:
+        return None
+    n = M.shape[0]
+    scale = max(1.0, float(np.abs(M).max()))
+    Ms = M / scale  # conditioning: the same P works for M and M / scale
+    P = cp.Variable((n, n), symmetric=True)
+    cons = [P >> np.eye(n), Ms.T @ P + P @ Ms << -margin * np.eye(n)]
+    prob = cp.Problem(cp.Minimize(cp.trace(P)), cons)
+    try:
+        prob.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError:
+        return None
+    if P.value is None:
+        return None
+    V = 0.5 * (P.value + P.value.T)
+    return [
+        [Fraction(float(V[i, j])).limit_denominator(10**12) for j in range(n)] for i in range(n)
+    ]
+
+
+def plane_variant(sc, angle: float, K_F: tuple[float, ...]):
+    """The scenario with its wall normal turned to ``angle`` (rad) about the contact point and
+    the force gains K_F; the rest as given."""
+    n = (math.cos(angle), math.sin(angle))
+    env = dataclasses.replace(sc.environment, normal=n)
+    gains = dataclasses.replace(sc.gains, K_F=tuple(float(v) for v in K_F))
+    return dataclasses.replace(sc, environment=env, gains=gains)
+
+
+def search_unstable(sc, q0, angles, K_F_grid):
+    """First (angle, K_F, scenario) whose linear-zone contact equilibrium has a midpoint
+    Jacobian eigenvalue with positive real part, or None. Untrusted: a proposal to check."""
+    from flint import arb, ctx
+
+    from fpc_verify.paper.local_stability import (
+        PREC,
+        contact_equilibrium,
+        jacobian_enclosure,
+        locate_q_star,
+    )
+
+    for angle in angles:
+        for kf in K_F_grid:
+            var = plane_variant(sc, angle, kf)
+            with ctx.workprec(PREC):
+                x, _, fails = contact_equilibrium(var)
+                if fails:
+                    continue
+                found = locate_q_star(var, x, q0)
+                if found is None:
+                    continue
+                q_t, rad = found
+                M = jacobian_enclosure(var, [arb(v, rad) for v in q_t])
+            Mm = np.array(
+                [[float(M[i, j].mid()) for j in range(M.ncols())] for i in range(M.nrows())]
+            )
+            if np.linalg.eigvals(Mm).real.max() > 0:
+                return angle, kf, var
+    return None
+
+
+def diverging_run(sc, q_star, offset: float = 1e-3, duration: float = 4.0) -> dict:
+    """Simulate from ``offset`` metres off the equilibrium (noise and quantisation off).
+
+    The start moves x along the wall's tangent (the contact stays active); the result is the
+    concrete run the simulator prints: max |x - x*| against the offset.
+    """
+    from fpc_verify.model.symbolic import NumericModel
+    from fpc_verify.sim.simulate import simulate
+
+    nm = NumericModel(sc.robot, task=False)
+    q_star = np.asarray(q_star, dtype=float)
+    x_star = nm.x(q_star).ravel()
+    n = np.asarray(sc.environment.normal, dtype=float)
+    t = np.array([-n[1], n[0]]) if len(n) == 2 else np.cross(n, [0.0, 0.0, 1.0])
+    t = offset * t / np.linalg.norm(t)
+    J = nm.J(q_star).reshape(len(x_star), -1)
+    q0 = q_star + np.linalg.solve(J, t)
+    quiet = dataclasses.replace(
+        sc.sensors, encoder_counts=None, position_noise=0.0, force_noise=0.0
+    )
+    run = dataclasses.replace(sc, q0=tuple(map(float, q0)), sensors=quiet, duration=duration)
+    res = simulate(run)
+    dev = np.linalg.norm(res.trajectory.x - x_star, axis=1)
+    return {
+        "q0_rad": [float(v) for v in q0],
+        "offset_m": offset,
+        "max_deviation_m": float(dev.max()),
+        "growth": float(dev.max() / offset),
+        "t_max_s": float(res.trajectory.t[int(dev.argmax())]),
+        "stopped": res.status if hasattr(res, "status") else "",
+    }
+
+
+def world_frame_verdict(sc, q0, offsets=(1e-3, 1e-5, 1e-7)):
+    """:func:`~fpc_verify.paper.local_stability.local_verdict` with the SDP proposer, and for an
+    unstable equilibrium the simulated runs as witnesses (1 mm first, then closer starts: far
+    from q* the saturations may bound the motion in a limit cycle that still never converges)."""
+    from fpc_verify.kernel.status import REFUTED
+    from fpc_verify.paper.local_stability import local_verdict
+
+    v = local_verdict(sc, q0, propose_lyapunov)
+    if v.status != REFUTED or v.q_star is None:
+        return v
+    q_star = [0.5 * (a + b) for a, b in v.q_star]
+    runs = [diverging_run(sc, q_star, offset=o) for o in offsets]
+    best = max(runs, key=lambda r: r["growth"])
+    text = (
+        f"; simulated: from {best['offset_m']:g} m off x*, |x - x*| reaches "
+        f"{best['max_deviation_m']:.3g} m ({best['growth']:.3g}x) by t = {best['t_max_s']:g} s"
+    )
+    return dataclasses.replace(v, evidence=v.evidence + text, witness={"runs": runs})
