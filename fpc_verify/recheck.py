@@ -234,10 +234,17 @@ def load(path: str | Path) -> dict:
     """Read and validate a certificate (limits, JSON, schema); every problem is an InputError."""
     import jsonschema
 
-    from fpc_verify.model.files import read_json_limited  # limits of issue 14
+    from fpc_verify.model import files  # the limits of issue 14
 
     src = str(path)
-    doc = read_json_limited(path, "max_certificate_bytes")
+    text = files.read_text_limited(path, "max_certificate_bytes")
+    files.check_digit_runs(text, src)
+    files.check_bracket_depth(text, src)
+    try:  # NaN/Infinity parse here so that _check_values can name their field
+        doc = json.loads(text)
+    except (ValueError, RecursionError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError(src, "", f"malformed JSON: {msg[:120]}") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(src, "format", f"not a fpc-verify certificate (expected {FORMAT!r})")
     _check_values(src, doc)

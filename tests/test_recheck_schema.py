@@ -13,7 +13,10 @@ import pytest
 
 from fpc_verify.cli import certify_gains, main
 from fpc_verify.errors import InputError
-from fpc_verify.recheck import MAX_BYTES, SCHEMA_FILE, digest, recheck
+from fpc_verify.limits import limit
+from fpc_verify.recheck import SCHEMA_FILE, digest, recheck
+
+MAX_BYTES = int(limit("max_certificate_bytes"))
 
 from .conftest import ROBOTS
 from .test_certify import DATA, PLANE, PLANE_BOX, SPRING
@@ -150,7 +153,9 @@ def test_huge_integer(written, tmp_path, capsys):
     path = _bad(tmp_path, text)
     assert main(["recheck", str(path)]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"error: {path}: malformed JSON") and err.count("\n") == 1
+    assert (
+        err.startswith(f"error: {path}: line 1: a number with 5000 digits") and err.count("\n") == 1
+    )
 
 
 def test_nested_json(tmp_path, capsys):
@@ -167,21 +172,25 @@ def test_nested_json(tmp_path, capsys):
 def test_binary_file(tmp_path, capsys):
     path = tmp_path / "bin.json"
     path.write_bytes(b"\xff\xfe\x00\x01" * 100)
-    _one_line(capsys, path, "not UTF-8 text (a certificate is JSON)")
+    _one_line(capsys, path, "not UTF-8 text (byte 0)")
 
 
 def test_file_too_large(tmp_path, capsys):
     path = tmp_path / "big.json"
     with open(path, "wb") as fh:
         fh.truncate(MAX_BYTES + 1)  # sparse: nothing is written
-    _one_line(capsys, path, f"file larger than {MAX_BYTES} bytes")
+    _one_line(
+        capsys,
+        path,
+        f"file has {MAX_BYTES + 1} bytes (limit max_certificate_bytes = {MAX_BYTES:_})",
+    )
 
 
 @pytest.mark.skipif(not hasattr(os, "mkfifo") or sys.platform == "win32", reason="no FIFOs")
 def test_fifo(tmp_path, capsys):
     path = tmp_path / "fifo.json"
     os.mkfifo(path)
-    _one_line(capsys, path, "not a regular file")
+    _one_line(capsys, path, "cannot read: not a regular file (FIFO, device or socket)")
 
 
 def test_not_a_certificate(tmp_path, capsys):
