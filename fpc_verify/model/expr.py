@@ -119,6 +119,12 @@ def _check_number(value: sp.Expr, source: str, field: str, shown: str) -> None:
         raise exceeded(source, field, f"{shown} is too large in magnitude", "max_magnitude")
 
 
+def check_constant(value: sp.Expr, source: str, field: str) -> None:
+    """A constant (e.g. a parameter after unit conversion): finite, real, within
+    ``max_magnitude`` and ``max_number_bits``; else an InputError naming ``field``."""
+    _check_number(sp.sympify(value), source, field, "the value")
+
+
 def _check_coefficients(e: sp.Expr, source: str, field: str, shown: str) -> None:
     """Every exact number inside ``e`` (coefficients of a symbolic expression) within limits."""
     for r in e.atoms(sp.Rational):

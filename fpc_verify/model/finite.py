@@ -19,6 +19,7 @@ import numpy as np
 import sympy as sp
 
 from fpc_verify.errors import InputError
+from fpc_verify.model.expr import check_constant
 
 if TYPE_CHECKING:  # robot.py calls check_substituted: no import cycle at run time
     from fpc_verify.model.robot import Robot
@@ -63,6 +64,11 @@ def check_substituted(robot: Robot) -> None:
     """x, H, g, F finite once the parameters take their values (``1/(L1 - 0.35)`` with
     ``L1 = 0.35`` is not): checked at load, for every command."""
     vals = robot.values
+    for par in robot.parameters:  # after unit conversion ("mm^-12" multiplies by 1e36)
+        check_constant(par.value, robot.source, f"parameters.{par.symbol.name}")
+    lim = "dynamics.torque_limits" if robot.form == "explicit" else robot.form
+    for i, t in enumerate(robot.T):
+        check_constant(t, robot.source, f"{lim}[{i}]")
     for field, name, M in _fields(robot):
         for k, e in enumerate(M):
             if e.xreplace(vals).has(sp.zoo, sp.nan, sp.oo, -sp.oo):

@@ -87,6 +87,12 @@ FIELDS = [
         "max_unit_power",
     ),
     ("unit-unknown", 'unit = "m", note = "section 6.1" }', 'unit = "furlong" }', "unknown unit"),
+    (
+        "param-unit-blowup",
+        'L1 = { value = 0.35, unit = "m"',
+        'L1 = { value = 1e14, unit = "mm^-12"',
+        "parameters.L1",
+    ),
     ("torque-inf", "values = [9.4, 9.4]", "values = [inf, 9.4]", "torque_limits.values[0]"),
     (
         "torque-huge-int",
