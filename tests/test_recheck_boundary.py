@@ -29,7 +29,7 @@ UNTRUSTED = ("fpc_verify.search", "fpc_verify.sim", "fpc_verify.report", "fpc_ve
 #: Lines of package code a recheck may load. Issue 10 asks for 4,000; today's trusted base is
 #: larger (see README, "Trusted base"): this bound stops it from growing while it is cut down.
 TARGET = 4000
-BUDGET = 8000
+BUDGET = 7850
 
 BLOCKER = """
 import importlib.abc, sys

@@ -114,7 +114,10 @@ def recheck_bound(
     w = bound_dict.get("witness") or {}
     status = bound_dict.get("status")
     if status != "proved":
-        return True, f"{name}: {status}, nothing to re-check (no sound bound claimed)"
+        msg = f"{name}: {status}, no sound bound claimed"
+        if w.get("other_side") is None:
+            return True, msg + ", nothing to re-check"
+        return _check_other_side(robot, name, side, bound_dict, box, w["other_side"], msg)
     if not w:
         return False, f"{name}: marked proved but has no witness"
     kind = w.get("kind")
