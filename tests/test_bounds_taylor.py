@@ -13,8 +13,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fpc_verify.kernel.balls import arb_lambdify, exact_arb, hi_float, lo_float
-from fpc_verify.kernel.interval import check_tree, leaves_of, lower_bound, prove_positive
+from fpc_verify.kernel.interval import check_tree, leaves_of, lower_bound
 from fpc_verify.kernel.taylor import TM, Box, promote, restrict
+from fpc_verify.search.bisection import prove_positive
 
 x, y, z = sp.symbols("x y z", real=True)
 EXPRS = [

@@ -27,7 +27,8 @@ from fpc_verify.kernel.functions import (
     tensor_quality,
     velocity_faces,
 )
-from fpc_verify.kernel.interval import prove_nested, prove_positive, split_point
+from fpc_verify.kernel.interval import split_point
+from fpc_verify.search.bisection import prove_nested, prove_positive
 from fpc_verify.search.sampling import Estimate, estimate
 
 MARGINS = (0.004, 0.012, 0.04, 0.12, 0.4, 1.5)
