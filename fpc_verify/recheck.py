@@ -291,7 +291,7 @@ def _files(src: str, doc: dict, checks: list, fails: list) -> dict[str, bytes]:
     return out
 
 
-def _same_robot(doc: dict, scenario, read: dict[str, bytes]) -> list[str]:
+def _same_robot(src: str, doc: dict, scenario, read: dict[str, bytes]) -> list[str]:
     """The robot the scenario loaded is the certified, hashed file (path and bytes)."""
     used = Path(scenario.robot.source).resolve()
     named = Path(doc["files"]["robot"]["path"]).resolve()
@@ -299,7 +299,7 @@ def _same_robot(doc: dict, scenario, read: dict[str, bytes]) -> list[str]:
         return [f"files.robot.path: the scenario file loads the robot {used}, not {named}"]
     if Path(scenario.source).resolve() != Path(doc["files"]["scenario"]["path"]).resolve():
         return ["files.scenario.path: the scenario was loaded from another file"]
-    now = _read_regular("robot", used, "", MAX_BYTES)
+    now = _read_regular(src, used, "files.robot.path", MAX_BYTES)
     if now != read["robot"]:
         return ["files.robot.sha256: the robot file changed while it was being read"]
     return []
@@ -320,7 +320,7 @@ def recheck(path: str | Path) -> RecheckReport:
     scenario = load_scenario(
         doc["files"]["scenario"]["path"], inputs["overrides"], inputs["workspace"]
     )
-    same = _same_robot(doc, scenario, read)
+    same = _same_robot(src, doc, scenario, read)
     fails += same
     if not same:
         checks.append("the model is derived from the hashed robot file the scenario loads")

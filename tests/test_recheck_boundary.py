@@ -27,9 +27,10 @@ PKG = ROBOTS.parent / "fpc_verify"
 BANNED = ("cvxpy", "clarabel", "scipy", "numba", "matplotlib", "jinja2")
 UNTRUSTED = ("fpc_verify.search", "fpc_verify.sim", "fpc_verify.report", "fpc_verify.cli")
 #: Lines of package code a recheck may load. Issue 10 asks for 4,000; today's trusted base is
-#: larger (see README, "Trusted base"): this bound stops it from growing while it is cut down.
+#: larger (docs/certificate.md, "Trusted base"): this bound stops it from growing while it is
+#: cut down (the saturation checker and the model loaders are the largest parts).
 TARGET = 4000
-BUDGET = 7850
+BUDGET = 7650
 
 BLOCKER = """
 import importlib.abc, sys
