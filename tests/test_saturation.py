@@ -301,3 +301,37 @@ def test_inequality_8_with_kappa_max_kD(data):
     small = kappa * Fraction(999, 1000)
     sj = sat_h(K[j] * t, Ms[j])
     assert sj * sj > small * t * sj
+
+
+def test_every_form_of_the_builtins_comes_from_one_definition():
+    """The GSF (sympy), numpy, scalar-source and arb forms all evaluate sigma_expr."""
+    import math
+
+    from flint import arb
+
+    from fpc_verify.kernel.arb import gsf_arb
+    from fpc_verify.model.saturation import (
+        L_SYM,
+        M_SYM,
+        X,
+        make_saturation,
+        numpy_sigma,
+        scalar_source,
+        sigma_expr,
+    )
+
+    for kind, L, M in (("sigma_h", None, 2), ("sigma_s", sp.Rational(9, 10), 1)):
+        gsf = make_saturation(kind, M, L)
+        Lv = sp.Integer(M) if L is None else L
+        assert gsf.expr == sigma_expr(kind).subs({L_SYM: Lv, M_SYM: M})
+        ns = {"math": math}
+        exec(scalar_source(kind, "f"), ns)  # noqa: S102 - generated from sympy, not user text
+        fa = gsf_arb(gsf)
+        for z in (-3.0, -0.95, -0.5, 0.0, 0.7, 0.9, 1.5, 2.5):
+            want = float(gsf.expr.subs(X, sp.Rational(z)).evalf(30))
+            assert float(numpy_sigma(kind)(z, float(Lv), float(M))) == pytest.approx(
+                want, abs=1e-12
+            )
+            assert ns["f"](z, float(Lv), float(M)) == pytest.approx(want, abs=1e-12)
+            ball = fa(arb(z))
+            assert abs(float(ball.mid()) - want) < 1e-12 and float(ball.rad()) < 1e-12

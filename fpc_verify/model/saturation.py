@@ -248,6 +248,15 @@ def numpy_sigma(kind: str):
     return _NUMPY[kind]
 
 
+def scalar_source(kind: str, name: str) -> str:
+    """Python source of ``def name(x, L, M)`` (``math`` only, no numpy) generated from
+    :func:`sigma_expr`: what a compiled (e.g. numba) kernel inlines, so that the simulator runs
+    the same definition as the certificate."""
+    from sympy.printing.pycode import pycode
+
+    return f"def {name}(x, L, M):\n    return {pycode(sigma_expr(kind))}\n"
+
+
 def sigma_inverse(kind: str, y: float, L: float, M: float) -> float | None:
     """The z with sigma(z) = y (inverting :func:`sigma_expr` piecewise), None if |y| >= M."""
     import math
