@@ -16,11 +16,11 @@ from fpc_verify.errors import InputError
 from fpc_verify.limits import limit
 from fpc_verify.recheck import SCHEMA_FILE, digest, recheck
 
-MAX_BYTES = int(limit("max_certificate_bytes"))
 
 from .conftest import ROBOTS
 from .test_certify import DATA, PLANE, PLANE_BOX, SPRING
 
+MAX_BYTES = int(limit("max_certificate_bytes"))
 FAST = ["--samples", "300"]
 DOCS_SCHEMA = ROBOTS.parent / "docs" / "certificate.schema.json"
 SCENARIOS = {
