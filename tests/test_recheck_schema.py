@@ -16,7 +16,6 @@ from fpc_verify.errors import InputError
 from fpc_verify.limits import limit
 from fpc_verify.recheck import SCHEMA_FILE, digest, recheck
 
-
 from .conftest import ROBOTS
 from .test_certify import DATA, PLANE, PLANE_BOX, SPRING
 
