@@ -2,7 +2,7 @@
 
 Kept apart from ``fpc_verify/__init__.py`` so that importing the package stays light: each
 function imports what it needs when called. ``certify``, ``recheck`` and ``report`` are also the
-names of sub-modules; :func:`callable_module` makes those modules callable, so
+names of sub-modules; :func:`fpc_verify._callable.callable_module` makes those modules callable, so
 ``fpc_verify.certify(scenario)`` calls :func:`certify` whether or not ``fpc_verify.certify`` has
 been imported as a module.
 """
@@ -10,8 +10,6 @@ been imported as a module.
 from __future__ import annotations
 
 import os
-import sys
-import types
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers only
@@ -254,17 +252,3 @@ def recheck(certificate: PathLike) -> RecheckReport:
     from fpc_verify.recheck import recheck as _recheck
 
     return _recheck(certificate)
-
-
-class _CallableModule(types.ModuleType):
-    """A module that is also the API function of the same name."""
-
-    def __call__(self, *args: Any, **kwargs: Any) -> Any:
-        return globals()[self.__name__.rsplit(".", 1)[-1]](*args, **kwargs)
-
-
-def callable_module(name: str) -> None:
-    """Make the module ``name`` (``fpc_verify.certify``, ...) callable as its API function."""
-    mod = sys.modules[name]
-    if not isinstance(mod, _CallableModule):
-        mod.__class__ = _CallableModule

@@ -532,6 +532,6 @@ def certify_scenario(
     return cert
 
 
-from fpc_verify._api import callable_module  # noqa: E402 - the module is also the API call
+from fpc_verify._callable import callable_module  # noqa: E402 - the module is also the API call
 
 callable_module(__name__)

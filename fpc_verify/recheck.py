@@ -245,6 +245,6 @@ def recheck(path: str | Path) -> RecheckReport:
     return RecheckReport(not fails, checks, fails)
 
 
-from fpc_verify._api import callable_module  # noqa: E402 - the module is also the API call
+from fpc_verify._callable import callable_module  # noqa: E402 - the module is also the API call
 
 callable_module(__name__)

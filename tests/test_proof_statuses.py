@@ -34,9 +34,7 @@ def test_an_exception_is_error_with_its_message_and_fails_the_run():
 
 def test_cited_stands_only_on_established_steps():
     th = "LaSalle's invariance principle (Khalil, Thm 4.4)"
-    res = _run(
-        _step("A"), _step("B", CITED, ("A",), "IVT"), _step("C", CITED, ("A", "B"), th)
-    )
+    res = _run(_step("A"), _step("B", CITED, ("A",), "IVT"), _step("C", CITED, ("A", "B"), th))
     assert [r.status for r in res] == [PROVED, CITED, CITED]
     assert res[2].to_dict()["cites"] == th and res[2].to_dict()["uses"] == ["A", "B"]
     rep = ProofReport(res, ["C"])

@@ -11,9 +11,10 @@ invariance principle (Khalil, Thm 4.4)"); its status is ``cited`` only when ever
 ``uses`` is ``proved`` or ``cited``, else it inherits the weakest of them (refuted, error, not
 refuted). A check that raises is ``error`` with its message, never a weak success.
 
-The proof modules live in :mod:`fpc_verify.paper.proofs` (installed with the package; the top-level
-``proofs/README.md`` points there). Each module defines ``TITLE``, ``CONCLUSION`` (the ids of its
-final steps) and ``steps() -> list[Step]``.
+The proof modules live in :mod:`fpc_verify.paper.proofs` (installed with the package); the
+top-level ``proofs/`` holds the documents generated from them
+(:mod:`fpc_verify.paper.proof_docs`). Each module defines ``TITLE``, ``CONCLUSION`` (the ids of
+its final steps) and ``steps() -> list[Step]``.
 
 Public API
 ----------

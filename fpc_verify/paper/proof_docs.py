@@ -45,6 +45,33 @@ LEGEND = (
 )
 
 
+HOW = [
+    "## How a step is written and checked",
+    "",
+    "A step (`fpc_verify.paper.proof.Step`) has an id, the paper's equation number, a kind",
+    "(identity, inequality, definiteness, implication, definition, lemma), the claim as a sympy",
+    "object, what it assumes, which steps it uses, and a check. Its formula is one function of a",
+    "context: the display context prints it with matrix symbols (any m); the explicit context",
+    "(m = 2 and m = 3) holds componentwise symbols with the constraints built in (H_x symmetric,",
+    "C_x = Hdot_x/2 + S_x with S_x skew, which is Property 7; saturations as function classes).",
+    "",
+    "- identities: exact, by `fpc_verify.kernel.identities.check_identity`; a refutation is a",
+    "  point where the expression, in ball arithmetic, excludes 0;",
+    "- inequalities: an exact certificate, gap = sum of coefficient \\* term, the algebra checked",
+    "  exactly, each coefficient structurally nonnegative and each term nonnegative by a named",
+    "  reason; then evaluated at points sampled under the hypotheses (a negative gap refutes);",
+    "- equivalences by factorisation: the identity is exact and the other factors are checked",
+    "  structurally positive;",
+    "- a step that applies a theorem (Lyapunov, Sylvester, the intermediate value theorem, ...)",
+    "  names it (`cites`) and the steps it is applied to (`uses`): it is **cited**, and only while",
+    "  every step it uses is proved or cited; otherwise it takes the weakest of their statuses.",
+    "",
+    "A printed step that is false is refuted with its witness; the corrected step beside it names",
+    "it in `corrects` and replaces it downstream. `check-proofs` exits 0 when every step the",
+    "conclusions rest on is proved or cited after corrections and no check failed to run.",
+]
+
+
 def _md(text: str) -> str:
     """Free text made safe for Markdown (no emphasis, no HTML) and free of absolute paths."""
     text = re.sub(r"(?<![\w.])/(?:[\w.+-]+/)+([\w.+-]+)", r"\1", " ".join(text.split()))
@@ -147,6 +174,7 @@ def index_document(report: ProofReport) -> str:
     t = report.tally()
     out += ["", f"All conclusions together: {_tally(t)}. Cited theorems:", ""]
     out += [f"- {_md(ct['theorem'])}: {', '.join(ct['steps'])}" for ct in t["cites"]]
+    out += ["", *HOW]
     return "\n".join(out).rstrip() + "\n"
 
 

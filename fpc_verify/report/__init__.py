@@ -165,6 +165,6 @@ __all__ = [
 ]
 
 
-from fpc_verify._api import callable_module  # noqa: E402 - the module is also the API call
+from fpc_verify._callable import callable_module  # noqa: E402 - the module is also the API call
 
 callable_module(__name__)
