@@ -446,14 +446,15 @@ def steps() -> list[Step]:
             "theta_E = 0 and s_F(K_F fbar*) = -s_P(K_P xbar*); fbar*_j = "
             "sigma_Fj^-1(-sigma_Pj(k_Pj xbar*_j))/k_Fj",
             show(f17),
-            lambda: _with(
+            lambda: _cited_on(
                 identity(f17),
                 "A > 0 diagonal gives theta = 0; sigma_D(0) = 0; the inverse "
-                "exists because sigma_Fj is strictly increasing and |sigma_Pj(k_Pj xbar*_j)| < "
-                "M_Fj (range of sigma_Fj)",
+                "exists because sigma_Fj is continuous, strictly increasing and "
+                "|sigma_Pj(k_Pj xbar*_j)| < M_Fj (range of sigma_Fj)",
             ),
             assumes=("A positive definite", GSF_FP, "|sigma_Pj(k_Pj xbar*_j)| < M_Fj"),
             uses=("P1.1516",),
+            cites=IVT,
         ),
         S(
             "P1.17u",
@@ -673,10 +674,11 @@ def steps() -> list[Step]:
     ]
 
 
-def _with(out: Outcome, text: str) -> Outcome:
+def _cited_on(out: Outcome, text: str) -> Outcome:
+    """A machine-checked part (``out``) completed by a cited theorem (the step's ``cites``)."""
     if out.status != PROVED:
         return out
-    return Outcome(PROVED, f"{text}; {out.evidence}", out.method + " + argument")
+    return Outcome(CITED, f"{out.evidence}; {text}", out.method + " + cited theorem")
 
 
 def _phi_slopes(c) -> list[sp.Expr]:
