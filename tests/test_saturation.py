@@ -26,7 +26,7 @@ from fpc_verify.model.saturation import (
     sigma_h,
     sigma_s,
 )
-from fpc_verify.paper.saturation_check import right_derivatives
+from fpc_verify.paper.saturation_bump import right_derivatives
 
 SETTINGS = settings(max_examples=40, deadline=None)
 

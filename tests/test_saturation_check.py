@@ -200,7 +200,7 @@ def test_item1_refutation_is_computed_from_the_bump_itself():
     from fractions import Fraction
 
     from fpc_verify.model.saturation import BumpSaturation
-    from fpc_verify.paper.saturation_check import bump_item1_claim
+    from fpc_verify.paper.saturation_bump import bump_item1_claim
 
     assert bump_item1_claim().status == REFUTED
 
@@ -225,7 +225,7 @@ def test_item1_refutation_is_computed_from_the_bump_itself():
 
 def test_right_derivatives_of_piecewise_expressions():
     from fpc_verify.model.saturation import X
-    from fpc_verify.paper.saturation_check import right_derivatives
+    from fpc_verify.paper.saturation_bump import right_derivatives
 
     e = sp.Min(X, 1) / 2 + sp.Abs(X - 3) + sp.Piecewise((X**2, X <= 2), (4 * X - 4, True))
     assert right_derivatives(e, X, [0, 1, 2, 3]) == [
