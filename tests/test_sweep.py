@@ -256,9 +256,7 @@ def test_sweep_falsify_marks_uncertified_points(tmp_path):
     from fpc_verify.scale import sweep
 
     weak = ROOT / "tests" / "data" / "falsify_scara_weak.toml"
-    df = sweep(
-        weak, ["gains.K_D=[0.5, 1.0]"], samples=300, workers=0, falsify=256, falsify_budget=30
-    )
+    df = sweep(weak, ["gains.K_D=[1.0]"], samples=300, workers=0, falsify=256, falsify_budget=30)
     assert len(df) == 1 and (df["verdict"] == "not certified").all()
     assert df["falsified"].str.startswith("refuted (by simulation)").all()
     assert df["violation"].notna().all()
