@@ -17,6 +17,7 @@ shared machine the ratio says little; re-run on an idle one.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -39,7 +40,7 @@ SCENARIO = ROOT / "robots" / "scara_spring.toml"
 
 
 def _points(n: int) -> list:
-    k = max(2, int(round(n**0.5)))
+    k = max(2, math.ceil(n**0.5))
     kd = np.geomspace(0.5, 40, k)
     me = np.linspace(11.2, 13, k)
     pts = [{"gains.K_D": float(a), "gains.M_E": float(b)} for a in kd for b in me][:n]
@@ -51,31 +52,34 @@ def _points(n: int) -> list:
     ]
 
 
-def certificates(client, n: int, samples: int, warm: int) -> tuple[float, int]:
+def _warm(client, warm: list[str], fn, args_list) -> None:
+    """One task pinned on each worker: imports, compiled kernel, workspace image built."""
+    futs = [
+        client.submit(fn, *args, pure=False, workers=[w], allow_other_workers=False)
+        for w, args in zip(warm, args_list, strict=False)
+    ]
+    client.gather(futs)
+
+
+def certificates(client, n: int, samples: int, warm: list[str]) -> tuple[float, int]:
     sc = load_scenario(SCENARIO)
     robot = share(client, sc.robot)
     bounds = client.submit(constants_task, robot, sc.workspace, samples, True).result()
     bounds_f = client.scatter(bounds, broadcast=True)
     scs = _points(n + len(warm))
-    client.gather(
-        [
-            client.submit(certify_task, robot, bounds_f, s, samples, True, pure=False)
-            for s in scs[:warm]
-        ]
-    )
+    _warm(client, warm, certify_task, [(robot, bounds_f, s, samples, True) for s in scs])
     t0 = time.perf_counter()
-    rows = client.gather(
-        [
-            client.submit(certify_task, robot, bounds_f, s, samples, True, pure=False)
-            for s in scs[warm:]
-        ]
-    )
+    futs = [
+        client.submit(certify_task, robot, bounds_f, s, samples, True, pure=False)
+        for s in scs[len(warm) :]
+    ]
+    rows = client.gather(futs)
     dt = time.perf_counter() - t0
     assert all(r["status"] == "ok" for r in rows), [r for r in rows if r["status"] != "ok"][:1]
     return dt, len(rows)
 
 
-def simulations(client, chunks: int, warm: int) -> tuple[float, int]:
+def simulations(client, chunks: int, warm: list[str]) -> tuple[float, int]:
     import dataclasses
 
     sc = load_scenario(SCENARIO)
@@ -86,15 +90,15 @@ def simulations(client, chunks: int, warm: int) -> tuple[float, int]:
     st = RunSettings.of(sc, 1e-9)
     ctx = {"checks": [k for k in KINDS if k != "workspace"], "span": box.span, "x_star": None}
     parts = [
-        box.runs(rng.random((256, box.dim)), np.zeros(256, dtype=int)) for _ in range(chunks + warm)
+        box.runs(rng.random((256, box.dim)), np.zeros(256, dtype=int))
+        for _ in range(chunks + len(warm))
     ]
-    client.gather(
-        [client.submit(evaluate, robot, slim, p, st, ctx, pure=False) for p in parts[:warm]]
-    )
+    _warm(client, warm, evaluate, [(robot, slim, p, st, ctx) for p in parts])
     t0 = time.perf_counter()
-    client.gather(
-        [client.submit(evaluate, robot, slim, p, st, ctx, pure=False) for p in parts[warm:]]
-    )
+    futs = [
+        client.submit(evaluate, robot, slim, p, st, ctx, pure=False) for p in parts[len(warm) :]
+    ]
+    client.gather(futs)
     return time.perf_counter() - t0, 256 * chunks
 
 
