@@ -126,10 +126,13 @@ def test_bad_command_lines(tmp_path, capsys):
         ["--grid", "gains.K_D=1:2:3", "--plot", str(tmp_path / "m.png")],  # one field only
         ["--grid", "gains.K_D=1:2:3", "--resume"],
         ["--grid", "gains.K_D=x"],
+        ["--grid", "gains.K_X=1:2:3"],
     ):
         assert main(["sweep", str(SPRING), *argv]) == 2
         err = capsys.readouterr().err
         assert err.startswith("error: command line: ") and err.count("\n") == 1
+    assert main(["sweep", str(tmp_path / "none.toml"), "--grid", "gains.K_D=1:2:3"]) == 2
+    assert capsys.readouterr().err.startswith(f"error: {tmp_path / 'none.toml'}: ")
 
 
 # ----------------------------------------------------------------------------- on a scheduler

@@ -223,6 +223,7 @@ def sweep(
     if resume and path is None:
         raise InputError("command line", "--resume", "needs --out TABLE")
     fields = [a.field for a in axes]
+    _validate(str(scenario), list(set), axes)
     old = read_table(path) if resume else []
     if path is not None and not resume:
         from fpc_verify.scale.table import journal_path
@@ -263,6 +264,20 @@ def sweep(
     finally:
         writer.close(complete)
     return writer.frame()
+
+
+def _validate(path: str, base: list[str], axes: list[Axis]) -> None:
+    """Bad input before any work (exit 2): the file and ``--set`` must load, and every swept
+    field must be one the scenario format knows (a bad *value* at a point is an error row)."""
+    from fpc_verify.model.scenario import load_scenario
+
+    load_scenario(path, base)
+    for a in axes:
+        try:
+            load_scenario(path, overrides(path, {a.field: a.values[0]}, base))
+        except InputError as exc:
+            if "unknown field" in exc.problem:
+                raise InputError("command line", f"--grid {a.field}", exc.problem) from None
 
 
 class _maybe_client:
