@@ -51,18 +51,39 @@ def test_table4_against_a_spring_makes_V_increase(tmp_path, capsys):
     assert len(saved["outputs"]["V_hex"]) > 1 and saved["run"]["q0_hex"]
 
 
-def test_issue_state_V_rate_is_positive():
-    """The state quoted in issue 13 (q = (45, -58) deg, xdot = (0.3, 0) m/s, theta = (0.15, 0)):
-    V (27) increases there in the simulated loop too (faster than the +0.52 W of an analysis of
-    (14): at that state |f_e| ~ 140 N, so s_E and the actuators saturate and (14) does not hold)."""
-    sc = load_scenario(TABLE4)
+def _issue_state_rate(*overrides):
+    sc = load_scenario(TABLE4, list(overrides))
     q = np.radians([[45.0, -58.0]])
     _, J = kinematics(sc, q)
-    qd = np.linalg.solve(J[0], [0.3, 0.0])[None]
+    qd = np.linalg.solve(J[0], [0.3, 0.0])[None]  # xdot(0) = (0.3, 0) m/s
     one = Runs(q, qd, np.array([[0.15, 0.0]]), make_box(sc, Vary()).p0[None].copy(), np.zeros(1))
-    st = lyap_settings(sc, 1e-9)
-    inc, _, _ = _lyap_scores(sc, one, st)
-    assert inc[0] / st.sample_time > 0.52
+    rates = []
+    for div in (20, 40):
+        st = lyap_settings(sc, 1e-9)
+        ts = sc.sample_time / div
+        st = RunSettings(ts, 2 * ts, st.substeps, None, 0.0, 0.0, 1e-9)
+        inc, _, _ = _lyap_scores(sc, one, st)
+        rates.append(inc[0] / ts)
+    return rates
+
+
+def test_issue_state_V_rate_matches_the_independent_analysis_of_14():
+    """Issue 13 quotes dV/dt = +0.52 W at q = (45, -58) deg, xdot = (0.3, 0) m/s, theta =
+    (0.15, 0) for (27) along (14). With actuators that do not saturate and a linear s_E the
+    simulated loop is (14); its V increases at that rate (and converges as the step halves)."""
+    r20, r40 = _issue_state_rate(
+        'scenario.robot="falsify_scara_strong_robot.toml"',
+        "gains.M_E=[10000, 10000]",
+        "gains.L_E=[9000, 9000]",
+    )
+    assert r40 == pytest.approx(0.52, abs=0.03) and abs(r40 - r20) < 0.02
+
+
+def test_issue_state_V_rate_in_the_implemented_loop_is_larger():
+    """With the file's T = 9.4 N m and s_E bounds, |f_e| ~ 140 N there: s_E and the actuators
+    saturate, (14) does not hold, and V increases much faster."""
+    r20, r40 = _issue_state_rate()
+    assert r40 > 5.0 and r20 > 5.0
 
 
 def test_lowered_torque_limits_saturate(tmp_path, capsys):
