@@ -456,7 +456,8 @@ def falsify(
     scenario
         A scenario file or a loaded :class:`~fpc_verify.model.scenario.Scenario`.
     runs, budget
-        At most ``runs`` simulations and ``budget`` seconds (checked between chunks).
+        At most ``runs`` simulations (rounded up to whole chunks) and ``budget`` seconds of
+        search (checked between chunks; cluster startup not counted).
     vary
         ``["initial"]`` (default), ``"parameters=5%"``, ``"noise"`` (combinations allowed).
     checks, lyapunov, eps
@@ -508,6 +509,7 @@ def falsify(
         return np.full(B, sc.sensors.seed, dtype=np.int64)
 
     with _engine(client, scheduler, workers, sc) as run_chunks:
+        deadline = time.monotonic() + budget  # the budget is the search's, not the startup's
         best: dict[str, tuple] = {}
         done = 0
 
@@ -536,9 +538,9 @@ def falsify(
             rest = np.arange(B) % 2 == 0
             parts.append(box.runs(Z, seeds(B), rest if vary.initial else None))
             Zs.append(Z)
-        absorb(parts, Zs, run_chunks(parts, settings, ctx, t0 + budget))
+        absorb(parts, Zs, run_chunks(parts, settings, ctx, deadline))
         # 2. CMA-ES on each continuous violation measure, from the best sample
-        if D and done < runs and time.monotonic() - t0 < budget:
+        if D and done < runs and time.monotonic() < deadline:
             _cma(
                 box,
                 best,
@@ -551,7 +553,7 @@ def falsify(
                 seeds,
                 rng,
                 runs - done,
-                t0 + budget,
+                deadline,
                 seed,
             )
         # 3. confirm the strongest violation alone (B = 1): the saved run
