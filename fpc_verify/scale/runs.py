@@ -144,9 +144,14 @@ def record_batch(sc: Scenario, runs: Runs, settings: RunSettings):
     TQ = np.array(
         [[float(t) for t in sc.robot.T], [w[0] for w in sc.workspace], [w[1] for w in sc.workspace]]
     )
-    out = np.zeros((B, mod.O_LEN))
-    fin = np.zeros((B, 2 * n + 2 * m))
-    rec = np.zeros((B, int(Sc[2]), mod.R_LEN))
-    S._threads(mod.run_batch, 1)(G, Q, QD, TH, P, U, S._env_arrays(sc, m), TQ, Sc, out, fin, rec)
+    K = int(Sc[2])
+    shared = (S._env_arrays(sc, m), TQ, Sc)
+    if hasattr(S, "_run"):  # the simulator's own single kernel call (lane kernel)
+        out, fin, rec = S._run(mod, (G, Q, QD, TH, P, U), shared, K, 1)
+    else:
+        out = np.zeros((B, mod.O_LEN))
+        fin = np.zeros((B, 2 * n + 2 * m))
+        rec = np.zeros((B, K, mod.R_LEN))
+        S._threads(mod.run_batch, 1)(G, Q, QD, TH, P, U, *shared, out, fin, rec)
     done = out[:, 12].astype(int)
     return out, fin, rec[:, :, mod.R_V], rec[:, 0, mod.R_X : mod.R_X + m].copy(), done
