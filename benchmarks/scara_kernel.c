@@ -17,11 +17,14 @@
 #include <stdint.h>
 #include <string.h>
 
-#define V 8
+#define V 32
 #define N 2
 #define M 2
 #define LY (2 * N + 1)
 #define LOOP for (int l = 0; l < V; l++)
+/* min/max as selects (what the numba kernel does); fmin/fmax do not vectorise without -ffast-math */
+#define MIN(a, b) ((b) < (a) ? (b) : (a))
+#define MAX(a, b) ((b) > (a) ? (b) : (a))
 
 enum { G_KP, G_KF, G_KD, G_A, G_B, G_MP, G_LP, G_MF, G_LF, G_MD, G_LD, G_ME, G_LE, G_LEN };
 enum { E_XD, E_FD, E_PT, E_NRM, E_KE, E_XE, E_FB, E_KINV };
@@ -51,8 +54,9 @@ static inline void sincos_v(const double *restrict x, double *restrict sn, doubl
         double s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
         double c = 1.0 - (0.5 * z - z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
         double q = n - 4.0 * floor(0.25 * n);
-        sn[l] = q == 0.0 ? s : (q == 1.0 ? c : (q == 2.0 ? -s : -c));
-        cs[l] = q == 0.0 ? c : (q == 1.0 ? -s : (q == 2.0 ? -c : s));
+        double ms = -s, mc = -c;
+        sn[l] = q == 0.0 ? s : (q == 1.0 ? c : (q == 2.0 ? ms : mc));
+        cs[l] = q == 0.0 ? c : (q == 1.0 ? ms : (q == 2.0 ? mc : s));
     }
 }
 
@@ -74,7 +78,7 @@ static inline double vexpm1(double y) {
 }
 
 static inline double vtanh(double x) {
-    double a = fmin(2.0 * fabs(x), 40.0);
+    double a = MIN(2.0 * fabs(x), 40.0);
     double e = vexpm1(a);
     return copysign(e / (e + 2.0), x);
 }
@@ -146,10 +150,11 @@ static inline void env_force(const Model *p, const double x[M][V], const double 
         pen -= n1 * (x[1][l] - p1);
         double vn = 0.0 - n0 * xd[0][l];
         vn -= n1 * xd[1][l];
-        double lam = fmin(fmax(k * pen + c * vn, 0.0), lmax);
+        double lam = MIN(MAX(k * pen + c * vn, 0.0), lmax);
         int inside = pen > 0.0;
-        fe[0][l] = inside ? -lam * n0 : 0.0;
-        fe[1][l] = inside ? -lam * n1 : 0.0;
+        double f0 = -lam * n0, f1 = -lam * n1; /* computed unconditionally: if-conversion */
+        fe[0][l] = inside ? f0 : 0.0;
+        fe[1][l] = inside ? f1 : 0.0;
         con[l] = inside ? 1.0 : 0.0;
     }
 }
@@ -204,7 +209,7 @@ static void chunk(const Model *p, const double *G, const double *Q0, const uint6
     LOOP {
         for (int r = 0; r < G_LEN; r++)
             for (int j = 0; j < M; j++) g[r][j][l] = G[(l * G_LEN + r) * M + j];
-        kap[l] = fmax(g[G_KD][0][l], g[G_KD][1][l]);
+        kap[l] = MAX(g[G_KD][0][l], g[G_KD][1][l]);
         for (int j = 0; j < M; j++) {
             dec[j][l] = exp(-g[G_A][j][l] * Ts);
             thc[j][l] = 0.0;
@@ -245,11 +250,13 @@ static void chunk(const Model *p, const double *G, const double *Q0, const uint6
         }
         env_force(p, xt, xdt, ft, ct);
         memset(nz, 0, sizeof nz);
+#ifndef NO_NOISE
         if (pn > 0.0 || fn > 0.0)
             LOOP {
                 for (int i = 0; i < N; i++) nz[i][l] = pn > 0.0 ? pn * randn(&rng[l]) : 0.0;
                 for (int j = 0; j < M; j++) nz[N + j][l] = fn > 0.0 ? fn * randn(&rng[l]) : 0.0;
             }
+#endif
         for (int i = 0; i < N; i++) {
             double qmv[V];
             LOOP {
@@ -295,7 +302,7 @@ static void chunk(const Model *p, const double *G, const double *Q0, const uint6
             LOOP {
                 double a = Jm[i][l] * ux[0][l] + Jm[N + i][l] * ux[1][l];
                 u[i][l] = a;
-                tau[i][l] = Ti * fmin(fmax(a / Ti, -1.0), 1.0);
+                tau[i][l] = Ti * MIN(MAX(a / Ti, -1.0), 1.0);
             }
         }
         LOOP {
@@ -304,8 +311,10 @@ static void chunk(const Model *p, const double *G, const double *Q0, const uint6
                 double xb = xt[j][l] - E[E_XD * M + j], fb = ft[j][l] - E[E_FD * M + j];
                 double kfj = g[G_KF][j][l], kpj = g[G_KP][j][l];
                 double lf = g[G_LF][j][l], mf = g[G_MF][j][l], lp = g[G_LP][j][l], mp = g[G_MP][j][l];
+#ifndef NO_MONITOR
                 v += E[E_KINV * M + j] * sigma_integral(kf, kfj * fb, lf, mf) / kfj;
                 v += sigma_integral(kp, kpj * xb, lp, mp) / kpj;
+#endif
                 v += 0.5 * kap[l] * vel[j][l] * vel[j][l] / g[G_B][j][l];
                 sv[j][l] = sigma(kf, kfj * fb, lf, mf) + sigma(kp, kpj * xb, lp, mp);
             }
@@ -323,8 +332,8 @@ static void chunk(const Model *p, const double *G, const double *Q0, const uint6
             if (alive[l] <= 0.0) continue;
             int contact = ct[l] > 0.0, on = onset[l] > 0.0;
             for (int i = 0; i < N; i++) {
-                out[O_TAU][l] = fmax(out[O_TAU][l], fabs(tau[i][l]) / TQ[i]);
-                out[O_U][l] = fmax(out[O_U][l], fabs(u[i][l]) / TQ[i]);
+                out[O_TAU][l] = MAX(out[O_TAU][l], fabs(tau[i][l]) / TQ[i]);
+                out[O_U][l] = MAX(out[O_U][l], fabs(u[i][l]) / TQ[i]);
             }
             for (int j = 0; j < M; j++) {
                 double xb = xt[j][l] - E[E_XD * M + j], fb = ft[j][l] - E[E_FD * M + j];
@@ -347,7 +356,7 @@ static void chunk(const Model *p, const double *G, const double *Q0, const uint6
             if (on) out[O_FONDUR][l] += Ts;
             was[l] = contact ? 1.0 : 0.0;
             vprev[l] = vv[l];
-            out[O_EMAX][l] = fmax(out[O_EMAX][l], fabs(qt[2 * N][l]));
+            out[O_EMAX][l] = MAX(out[O_EMAX][l], fabs(qt[2 * N][l]));
         }
         for (int s = 0; s < nsub; s++) {
             for (int stage = 0; stage < 4; stage++) {
@@ -375,7 +384,7 @@ static void chunk(const Model *p, const double *G, const double *Q0, const uint6
                 st[l] = status;
                 for (int i = 0; i < LY; i++) fin[i][l] = y[i][l];
             } else {
-                out[O_EMAX][l] = fmax(out[O_EMAX][l], fabs(y[2 * N][l]));
+                out[O_EMAX][l] = MAX(out[O_EMAX][l], fabs(y[2 * N][l]));
             }
         }
     }
@@ -413,7 +422,7 @@ int scara_run(int B, const double *G, const double *Q0, const uint64_t *seeds, c
     for (int j = 0; j < M; j++) {
         p.pt[j] = E[E_PT * M + j];
         p.nrm[j] = E[E_NRM * M + j];
-        if (p.nrm[j] != 0.0) p.lam_max = fmin(p.lam_max, E[E_FB * M + j] / fabs(p.nrm[j]));
+        if (p.nrm[j] != 0.0) p.lam_max = MIN(p.lam_max, E[E_FB * M + j] / fabs(p.nrm[j]));
     }
     p.stiff = S[S_STIFF];
     p.damp = S[S_DAMP];

@@ -8,9 +8,10 @@ samples, 4 RK4 substeps, encoder quantisation and force noise) for
 * single: one run of the compiled kernel (after compilation);
 * batch: ``--batch`` runs (default 4096) with distinct noise seeds in one call, one thread;
 * hand-written C: ``benchmarks/scara_kernel.c``, the same loop written by hand in
-  structure-of-arrays C, built here with ``cc -O3 -march=native`` and called through ctypes on
-  the same inputs (one thread); the two kernels' metrics and final states must agree to 1e-9
-  (relative) or the benchmark fails; skipped with a message where no compiler exists;
+  structure-of-arrays C, built here with ``cc -O3 -march=native -fno-trapping-math`` and
+  called through ctypes on the same inputs (one thread); the two kernels' metrics and final
+  states must agree to 1e-9 (relative) or the benchmark fails; skipped with a message where no
+  compiler exists;
 * threads: the batch with ``threads=2`` against ``threads=1``, wall time.
 
 Usage: ``python benchmarks/simulate.py [--json] [--batch N] [--baseline-seconds S]``.
@@ -80,13 +81,16 @@ def build_c(directory: str) -> tuple[ctypes.CDLL | None, str]:
     if cc is None:
         return None, "no C compiler found (set CC): C column skipped"
     lib = Path(directory) / "scara_kernel.so"
-    cmd = [cc, "-O3", "-march=native", "-shared", "-fPIC", "-o", str(lib), str(C_SOURCE), "-lm"]
+    # -fno-trapping-math: no FP traps are enabled anyway; without it GCC will not if-convert
+    # (so not vectorise) a select whose arm holds a multiplication. Results are unchanged.
+    flags = ["-O3", "-march=native", "-fno-trapping-math"]
+    cmd = [cc, *flags, "-shared", "-fPIC", "-o", str(lib), str(C_SOURCE), "-lm"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         return None, f"C build failed ({' '.join(cmd)}): {res.stderr.strip()[:300]}"
     dll = ctypes.CDLL(str(lib))
     dll.scara_run.restype = ctypes.c_int
-    return dll, " ".join(cmd[:3])
+    return dll, " ".join([Path(cc).name, *flags])
 
 
 def c_inputs(sc, B: int):

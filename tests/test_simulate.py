@@ -189,7 +189,7 @@ def test_generated_model_code_equals_the_sympy_model(robot):
         mod.robot_consts(parameter_values(r), w, 0)
         w[mod.W_YS : mod.W_YS + 2 * n, 0] = np.concatenate([q, qd])
         w[mod.W_SN : mod.W_SN + n, 0], w[mod.W_CS : mod.W_CS + n, 0] = np.sin(q), np.cos(q)
-        mod.robot_plant(w)
+        mod.robot_plant(w, 1)
         w = w[:, 0]
         H = w[mod.W_H : mod.W_H + n * n].reshape(n, n)
         h = w[mod.W_HV : mod.W_HV + n]
@@ -203,7 +203,7 @@ def test_generated_model_code_equals_the_sympy_model(robot):
         w2 = np.zeros((mod.W_LEN, mod.V))
         mod.robot_consts(parameter_values(r), w2, 0)
         w2[mod.W_YS : mod.W_YS + n, 0] = q
-        mod.kin_at_stage(w2)
+        mod.kin_at_stage(w2, 1)
         g = w2[mod.W_GQ : mod.W_GQ + n, 0]
         assert np.allclose(g, num.g(q), rtol=1e-12, atol=1e-12)
 

@@ -46,11 +46,12 @@ M = {m}
 NP = {np}  # robot parameters (simulate.parameter_names order)
 NC = {nc}  # run constants derived from them
 V = {v}  # lanes: runs advanced in lockstep by one thread
-# no "nnan"/"ninf": the kernel must still see a NaN to stop a run that blew up
-_FM = {{"contract", "arcp", "nsz", "afn"}}
-jit = numba.njit(cache=True, error_model="numpy", fastmath=_FM)
-pjit = numba.njit(cache=True, parallel=True, error_model="numpy", fastmath=_FM)
-ijit = numba.njit(cache=True, error_model="numpy", inline="always", fastmath=_FM)
+# strict IEEE arithmetic (no fastmath: no FMA contraction, no reciprocals): every operation is
+# correctly rounded, so a lane computes the same bits in a SIMD loop body and in its scalar
+# remainder, whatever its position in the batch; and a NaN still stops a run that blew up
+jit = numba.njit(cache=True, error_model="numpy")
+pjit = numba.njit(cache=True, parallel=True, error_model="numpy")
+ijit = numba.njit(cache=True, error_model="numpy", inline="always")
 prange = numba.prange
 """
 _loaded: dict[str, ModuleType] = {}
@@ -101,14 +102,14 @@ def _function(
     decorator: str = "@jit",
     lanes: bool = False,
 ) -> list[str]:
-    """A function assigning ``outputs`` (CSE'd); inside ``for l in range(V)`` if ``lanes``."""
+    """A function assigning ``outputs`` (CSE'd); inside ``for l in range(nl)`` if ``lanes``."""
     printer = _printer()
     exprs = [sp.N(e, 17) for _, e in outputs]
     subs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_c"), optimizations="basic")
     lines = ["", "", decorator, f"def {name}({args}):", f'    """{doc}"""']
     ind = "    "
     if lanes:
-        lines.append("    for l in range(V):")
+        lines.append("    for l in range(nl):")
         ind = "        "
     for sym, val in subs:
         lines.append(f"{ind}{sym} = {printer.doprint(sp.N(val, 17))}")
@@ -216,9 +217,9 @@ def robot_section(robot: Robot) -> str:
     doc = "Run constants w[W_C:, l] from lane l's parameter vector p (order: parameter_names)."
     lines += _function("robot_consts", "p, w, l", doc, consts)
     doc = "H(q), C(q, qd) qd + F qd + g(q) of (1), x(q), J(q) per lane on the work array."
-    lines += _function("robot_plant", "w", doc, plant, "@ijit", lanes=True)
+    lines += _function("robot_plant", "w, nl", doc, plant, "@ijit", lanes=True)
     doc = "x(q), J(q) = dx/dq and g(q) of (1) per lane on the work array."
-    lines += _function("robot_kin_grav", "w", doc, kin, "@ijit", lanes=True)
+    lines += _function("robot_kin_grav", "w, nl", doc, kin, "@ijit", lanes=True)
     lines += saturation_section()
     return "\n".join(lines) + "\n"
 

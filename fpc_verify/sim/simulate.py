@@ -388,17 +388,13 @@ def _check_start(mod, sc: Scenario, q0: np.ndarray, P: np.ndarray) -> None:
 
 
 def _run(mod, per_run: tuple, shared: tuple, record: int, threads: int):
-    """One kernel call: the B runs padded to whole chunks of ``mod.V`` lanes (copies of the
-    last run, results dropped), so every run takes the same SIMD path."""
+    """One kernel call over the B runs (chunks of up to ``mod.V`` lanes)."""
     B = len(per_run[0])
-    pad = -B % mod.V
-    if pad:
-        per_run = tuple(np.concatenate([a, np.repeat(a[-1:], pad, axis=0)]) for a in per_run)
-    out = np.zeros((B + pad, mod.O_LEN))
-    fin = np.zeros((B + pad, 2 * mod.N + 2 * mod.M))
+    out = np.zeros((B, mod.O_LEN))
+    fin = np.zeros((B, 2 * mod.N + 2 * mod.M))
     rec = np.zeros((B if record else 0, record, mod.R_LEN))
     _threads(mod.run_batch, threads)(*per_run, *shared, out, fin, rec)
-    return out[:B], fin[:B], rec
+    return out, fin, rec
 
 
 @dataclass(frozen=True)

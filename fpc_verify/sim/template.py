@@ -11,9 +11,11 @@ Layout: structure of arrays over ``V`` *lanes*. A chunk of V runs of a batch adv
 lockstep; every quantity is a row ``w[ROW, 0:V]`` of one work array, and every step of the loop
 is a short loop over the lanes with straight-line arithmetic (branches only as selects), which
 LLVM turns into SIMD code. A lane whose run stopped keeps computing (its results are no longer
-stored). Nothing is shared between lanes, and each lane does exactly the same operations in the
-same order wherever it sits, so a run's result does not depend on its lane, its chunk, the
-batch size or the thread count (the batch is padded to whole chunks: no scalar remainder path).
+stored). Nothing is shared between lanes, each lane does exactly the same operations in the same
+order wherever it sits, and the arithmetic is strict IEEE (no fastmath: every operation
+correctly rounded, so a SIMD loop body and its scalar remainder give the same bits): a run's
+result does not depend on its lane, its chunk, the batch size or the thread count. The last
+chunk of a batch (and a single run) has fewer lanes ``nl``; every lane loop runs to ``nl``.
 
 Math functions in the lane loops are the SIMD-friendly ones below (``sincos``, ``vexpm1``,
 ``vtanh``; error bounds in ``docs/simulation.md``); the noise generator and the Lyapunov
@@ -63,13 +65,13 @@ def robot_consts(p, w, l):
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
 
-def robot_plant(w):
+def robot_plant(w, nl):
     """Per lane: H into w[W_H:] (row-major), C qd + F qd + g into w[W_HV:], x into w[W_X:],
     J into w[W_J:], from the stage state w[W_YS:] and its sines and cosines w[W_SN:], w[W_CS:]."""
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
 
-def robot_kin_grav(w):
+def robot_kin_grav(w, nl):
     """Per lane: x into w[W_X:], J into w[W_J:], g(q) of (1) into w[W_GQ:] (inputs as above)."""
     raise NotImplementedError("template only: use fpc_verify.sim.codegen.load_kernel")
 
@@ -330,17 +332,17 @@ def sigma_integral(kind, y, L, Mx):
 
 
 @ijit
-def trig(w):
+def trig(w, nl):
     """Sines and cosines of the stage angles w[W_YS:] into w[W_SN:], w[W_CS:]."""
     for i in range(N):
-        for l in range(V):
+        for l in range(nl):
             s, c = sincos(w[W_YS + i, l])
             w[W_SN + i, l] = s
             w[W_CS + i, l] = c
 
 
 @ijit
-def solve_rows(w, a0, b0, x0, transpose):
+def solve_rows(w, a0, b0, x0, transpose, nl):
     """Per lane: solve A x = b (A^T x = b if transpose), A the N x N rows w[a0:] (row-major),
     b = w[b0:], x into w[x0:]; returns nothing, det A into w[W_GE, :] (0: singular, x unset).
 
@@ -348,7 +350,7 @@ def solve_rows(w, a0, b0, x0, transpose):
     Gaussian elimination with partial pivoting otherwise (not vectorised: pivoting branches).
     """
     if N == 2:
-        for l in range(V):
+        for l in range(nl):
             a, d = w[a0, l], w[a0 + 3, l]
             bb = w[a0 + 2, l] if transpose else w[a0 + 1, l]
             c = w[a0 + 1, l] if transpose else w[a0 + 2, l]
@@ -360,7 +362,7 @@ def solve_rows(w, a0, b0, x0, transpose):
             w[W_GE, l] = det
         return
     if N == 3:
-        for l in range(V):
+        for l in range(nl):
             h00 = w[a0, l]
             h11 = w[a0 + 4, l]
             h22 = w[a0 + 8, l]
@@ -386,7 +388,7 @@ def solve_rows(w, a0, b0, x0, transpose):
         return
     n1 = N + 1
     g = W_GE + 1  # row W_GE holds det; the (N, N + 1) scratch follows it
-    for l in range(V):
+    for l in range(nl):
         for i in range(N):
             for j in range(N):
                 w[g + i * n1 + j, l] = w[a0 + j * N + i, l] if transpose else w[a0 + i * N + j, l]
@@ -421,7 +423,7 @@ def solve_rows(w, a0, b0, x0, transpose):
 
 
 @ijit
-def env_force(w, env, stiff, damp, lam_max):
+def env_force(w, env, stiff, damp, lam_max, nl):
     """Per lane: f_e of (1) (force the robot exerts on the environment) at x = w[W_X:], xdot =
     w[W_XD:], into w[W_FE:]; w[W_CON] = 1.0 in contact.
 
@@ -431,7 +433,7 @@ def env_force(w, env, stiff, damp, lam_max):
     M_e.
     """
     if env == 0:
-        for l in range(V):
+        for l in range(nl):
             pen = 0.0
             vn = 0.0
             for j in range(M):
@@ -444,7 +446,7 @@ def env_force(w, env, stiff, damp, lam_max):
                 w[W_FE + j, l] = -lam * w[W_E_NRM + j, 0] if inside else 0.0
             w[W_CON, l] = 1.0 if inside else 0.0
         return
-    for l in range(V):
+    for l in range(nl):
         for j in range(M):
             fb = w[W_E_FB + j, 0]
             f = w[W_E_KE + j, 0] * (w[W_X + j, l] - w[W_E_XE + j, 0])
@@ -453,19 +455,19 @@ def env_force(w, env, stiff, damp, lam_max):
 
 
 @ijit
-def rhs(w, ko, env, stiff, damp, lam_max):
+def rhs(w, ko, env, stiff, damp, lam_max, nl):
     """Plant (1) with the environment at the stage state w[W_YS:], plus the supplied power
     qdot^T tau as state 2N; the derivative goes to rows w[ko:ko + 2N + 1]."""
-    trig(w)
-    robot_plant(w)
+    trig(w, nl)
+    robot_plant(w, nl)
     for j in range(M):
-        for l in range(V):
+        for l in range(nl):
             a = 0.0
             for i in range(N):
                 a += w[W_J + j * N + i, l] * w[W_YS + N + i, l]
             w[W_XD + j, l] = a
-    env_force(w, env, stiff, damp, lam_max)
-    for l in range(V):
+    env_force(w, env, stiff, damp, lam_max, nl)
+    for l in range(nl):
         p = 0.0
         for i in range(N):
             a = w[W_TAU + i, l] - w[W_HV + i, l]
@@ -474,15 +476,15 @@ def rhs(w, ko, env, stiff, damp, lam_max):
             w[W_R + i, l] = a
             p += w[W_YS + N + i, l] * w[W_TAU + i, l]
         w[ko + 2 * N, l] = p
-    solve_rows(w, W_H, W_R, W_QDD, False)
+    solve_rows(w, W_H, W_R, W_QDD, False, nl)
     for i in range(N):
-        for l in range(V):
+        for l in range(nl):
             w[ko + i, l] = w[W_YS + N + i, l]
             w[ko + N + i, l] = w[W_QDD + i, l]
 
 
 @ijit
-def rk4(w, dt, env, stiff, damp, lam_max):
+def rk4(w, dt, env, stiff, damp, lam_max, nl):
     """One classical RK4 step of length dt of the state w[W_Y:], torque w[W_TAU:] held.
 
     The four stages share one call site of ``rhs`` (one inlined copy: compile time).
@@ -492,15 +494,15 @@ def rk4(w, dt, env, stiff, damp, lam_max):
         ko = W_K1 + (stage - 1) * L_Y  # the previous stage's slope
         if stage == 0:
             for i in range(L_Y):
-                for l in range(V):
+                for l in range(nl):
                     w[W_YS + i, l] = w[W_Y + i, l]
         else:
             for i in range(L_Y):
-                for l in range(V):
+                for l in range(nl):
                     w[W_YS + i, l] = w[W_Y + i, l] + c * w[ko + i, l]
-        rhs(w, W_K1 + stage * L_Y, env, stiff, damp, lam_max)
+        rhs(w, W_K1 + stage * L_Y, env, stiff, damp, lam_max, nl)
     for i in range(L_Y):
-        for l in range(V):
+        for l in range(nl):
             w[W_Y + i, l] += (
                 dt
                 / 6.0
@@ -514,15 +516,15 @@ def rk4(w, dt, env, stiff, damp, lam_max):
 
 
 @ijit
-def kin_at_stage(w):
+def kin_at_stage(w, nl):
     """x, J, g at the angles in w[W_YS:W_YS + N] (into w[W_X:], w[W_J:], w[W_GQ:])."""
-    trig(w)
-    robot_kin_grav(w)
+    trig(w, nl)
+    robot_kin_grav(w, nl)
 
 
 @jit
-def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
-    """Runs b0 .. b0 + V - 1 of a batch in lockstep (one lane each): from q(0) = Q0[b],
+def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0, nl):
+    """Runs b0 .. b0 + nl - 1 of a batch in lockstep (one lane each): from q(0) = Q0[b],
     qdot(0) = QD0[b], the estimate (10) at theta(0) = TH0[b], robot parameters P[b], noise
     seed SEEDS[b]; metrics into OUT[b] and FIN[b], samples into REC[b] if it has rows."""
     Ts = S[S_TS]
@@ -544,7 +546,7 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
     for r_ in range(8):
         for j in range(M):
             w[W_E + r_ * M + j, 0] = E[r_, j]
-    for l in range(V):
+    for l in range(nl):
         b = b0 + l
         st[l] = SEEDS[b]
         robot_consts(P[b], w, l)
@@ -563,64 +565,64 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
             w[W_YS + i, l] = Q0[b, i]
         w[W_ALIVE, l] = 1.0
         w[W_OUT + O_TCON, l] = -1.0
-    kin_at_stage(w)
-    solve_rows(w, W_J, W_GQ, W_WV, False)
-    for l in range(V):
+    kin_at_stage(w, nl)
+    solve_rows(w, W_J, W_GQ, W_WV, False, nl)
+    for l in range(nl):
         w[W_DET0, l] = abs(w[W_GE, l])
     for k in range(K):
         alive = 0
-        for l in range(V):
+        for l in range(nl):
             alive += 1 if w[W_ALIVE, l] > 0.0 else 0
         if alive == 0:
             break
         # --- the true state at t_k: H, x, J, xdot, f_e (the metrics' and the contact's)
         for i in range(L_Y):
-            for l in range(V):
+            for l in range(nl):
                 w[W_QT + i, l] = w[W_Y + i, l]
                 w[W_YS + i, l] = w[W_Y + i, l]
-        trig(w)
-        robot_plant(w)
+        trig(w, nl)
+        robot_plant(w, nl)
         for j in range(M):
-            for l in range(V):
+            for l in range(nl):
                 a = 0.0
                 for i in range(N):
                     a += w[W_J + j * N + i, l] * w[W_QT + N + i, l]
                 w[W_XD + j, l] = a
                 w[W_XT + j, l] = w[W_X + j, l]
         for r_ in range(M * N):
-            for l in range(V):
+            for l in range(nl):
                 w[W_JT + r_, l] = w[W_J + r_, l]
         for r_ in range(N * N):
-            for l in range(V):
+            for l in range(nl):
                 w[W_HT + r_, l] = w[W_H + r_, l]
-        env_force(w, env, stiff, damp, lam_max)
-        for l in range(V):
+        env_force(w, env, stiff, damp, lam_max, nl)
+        for l in range(nl):
             w[W_CT, l] = w[W_CON, l]
             for j in range(M):
                 w[W_FT + j, l] = w[W_FE + j, l]
         # --- sensing: encoder quantisation, then additive white noise (section 5)
         if pn > 0.0 or fn > 0.0:
-            for l in range(V):
+            for l in range(nl):
                 for i in range(N):
                     w[W_NZ + i, l] = pn * randn(st, l) if pn > 0.0 else 0.0
                 for j in range(M):
                     w[W_NZ + N + j, l] = fn * randn(st, l) if fn > 0.0 else 0.0
         for i in range(N):
-            for l in range(V):
+            for l in range(nl):
                 q = w[W_QT + i, l]
                 qm = q if enc <= 0.0 else enc * math.floor(q / enc + 0.5)
                 w[W_YS + i, l] = qm + w[W_NZ + i, l] if pn > 0.0 else qm
-        kin_at_stage(w)
+        kin_at_stage(w, nl)
         for j in range(M):
-            for l in range(V):
+            for l in range(nl):
                 w[W_XM + j, l] = w[W_X + j, l]
                 w[W_FM + j, l] = w[W_FT + j, l] + w[W_NZ + N + j, l] if fn > 0.0 else w[W_FT + j, l]
         for r_ in range(M * N):
-            for l in range(V):
+            for l in range(nl):
                 w[W_JM + r_, l] = w[W_J + r_, l]
         # --- controller (7) at t_k on the measurements
-        solve_rows(w, W_JM, W_GQ, W_GX, True)  # g_x = J^-T g (3)
-        for l in range(V):
+        solve_rows(w, W_JM, W_GQ, W_GX, True, nl)  # g_x = J^-T g (3)
+        for l in range(nl):
             if w[W_ALIVE, l] > 0.0 and abs(w[W_GE, l]) < sing * w[W_DET0, l]:
                 w[W_ALIVE, l] = 0.0
                 w[W_ST, l] = ST_SING
@@ -628,7 +630,7 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
                 for i in range(L_Y):
                     w[W_FIN + i, l] = w[W_QT + i, l]
         for j in range(M):
-            for l in range(V):
+            for l in range(nl):
                 xm = w[W_XM + j, l]
                 xb = xm - w[W_E_XD + j, 0]
                 bj = w[W_G + G_B * M + j, l]
@@ -657,14 +659,14 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
                 w[W_VBD + j, l] = vbd
         for i in range(N):
             Ti = TQ[T_T, i]
-            for l in range(V):
+            for l in range(nl):
                 a = 0.0
                 for j in range(M):
                     a += w[W_JM + j * N + i, l] * w[W_UX + j, l]
                 w[W_U + i, l] = a  # u = J^T u_x (Assumption 4)
                 w[W_TAU + i, l] = Ti * min(max(a / Ti, -1.0), 1.0)  # (2)
         # --- metrics at t_k on the true state: V of (27) and its parts
-        for l in range(V):
+        for l in range(nl):
             vv = 0.0
             for j in range(M):
                 xb = w[W_XT + j, l] - w[W_E_XD + j, 0]
@@ -679,8 +681,9 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
                 vv += 0.5 * w[W_KAP, l] * vel * vel / w[gr + G_B * M, l]
                 w[W_SV + j, l] = sigma(kf, kfj * fb, lf, mf) + sigma(kp, kpj * xb, lp, mp)
             w[W_VN, l] = vv
-        solve_rows(w, W_JT, W_SV, W_WV, False)  # J^-1 (s_F + s_P): eps xdot^T H_x s = eps qd^T H wv
-        for l in range(V):
+        # wv = J^-1 (s_F + s_P): eps xdot^T H_x s = eps qd^T H wv
+        solve_rows(w, W_JT, W_SV, W_WV, False, nl)
+        for l in range(nl):
             vv = w[W_VN, l]
             for i in range(N):
                 for i2 in range(N):
@@ -690,7 +693,7 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
                         * (0.5 * w[W_QT + N + i2, l] + eps * w[W_WV + i2, l])
                     )
             w[W_VN, l] = vv
-        for l in range(V):
+        for l in range(nl):
             if w[W_ALIVE, l] <= 0.0:
                 continue
             o = W_OUT
@@ -745,8 +748,8 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
                     r[R_VBD + j] = w[W_VBD + j, l]
         # --- plant over [t_k, t_k+1]: nsub RK4 steps with tau held
         for _ in range(nsub):
-            rk4(w, Ts / nsub, env, stiff, damp, lam_max)
-        for l in range(V):
+            rk4(w, Ts / nsub, env, stiff, damp, lam_max, nl)
+        for l in range(nl):
             if w[W_ALIVE, l] <= 0.0:
                 continue
             w[W_DONE, l] = k + 1
@@ -768,21 +771,21 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
             else:
                 w[W_OUT + O_EMAX, l] = max(w[W_OUT + O_EMAX, l], abs(w[W_Y + 2 * N, l]))
     # --- final q, qdot, x, f_e where each run stopped
-    for l in range(V):
+    for l in range(nl):
         if w[W_ALIVE, l] > 0.0:
             for i in range(L_Y):
                 w[W_FIN + i, l] = w[W_Y + i, l]
         for i in range(2 * N):
             w[W_YS + i, l] = w[W_FIN + i, l]
-    kin_at_stage(w)
+    kin_at_stage(w, nl)
     for j in range(M):
-        for l in range(V):
+        for l in range(nl):
             a = 0.0
             for i in range(N):
                 a += w[W_J + j * N + i, l] * w[W_FIN + N + i, l]
             w[W_XD + j, l] = a
-    env_force(w, env, stiff, damp, lam_max)
-    for l in range(V):
+    env_force(w, env, stiff, damp, lam_max, nl)
+    for l in range(nl):
         b = b0 + l
         for o in range(O_LEN):
             OUT[b, o] = w[W_OUT + o, l]
@@ -799,12 +802,13 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0):
 
 @pjit
 def run_batch(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC):
-    """B runs (B a multiple of V) in chunks of V lanes over parallel threads: G (B, 13, M),
+    """B runs in chunks of up to V lanes over parallel threads: G (B, 13, M),
     Q0 (B, N), QD0 (B, N), TH0 (B, M), P (B, max(NP, 1)), SEEDS (B,), OUT (B, O_LEN),
     FIN (B, 2N + 2M), REC (B' <= B, K, R_LEN) or (B', 0, R_LEN). The only entry point, so that
     one compilation serves single runs and batches alike."""
-    for c in prange(G.shape[0] // V):
-        run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, c * V)
+    B = G.shape[0]
+    for c in prange((B + V - 1) // V):
+        run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, c * V, min(V, B - c * V))
 
 
 @jit
@@ -813,13 +817,14 @@ def kinematics(P, Q, X, JJ):
     w = np.zeros((W_LEN, V))
     B = Q.shape[0]
     for c in range(0, B, V):
-        for l in range(V):
-            b = min(c + l, B - 1)
+        nl = min(V, B - c)
+        for l in range(nl):
+            b = c + l
             robot_consts(P[b], w, l)
             for i in range(N):
                 w[W_YS + i, l] = Q[b, i]
-        kin_at_stage(w)
-        for l in range(min(V, B - c)):
+        kin_at_stage(w, nl)
+        for l in range(nl):
             for j in range(M):
                 X[c + l, j] = w[W_X + j, l]
                 for i in range(N):
