@@ -230,23 +230,23 @@ def main(argv=None) -> int:
         f"machine load average (1 min): {load0[0]:.2f} before, {load1[0]:.2f} after, "
         f"on {os.cpu_count()} cores"
     )
-    print(f"{'method':<48}{'ms per 10 s run':>16}{'speed-up':>12}")
-    print(f"{'solve_ivp RK45 restarted at each sample':<48}{baseline_ms:>16.1f}{1:>12.0f}x")
+    print(f"{'method':<60}{'ms per 10 s run':>16}{'speed-up':>12}")
+    print(f"{'solve_ivp RK45 restarted at each sample':<60}{baseline_ms:>16.1f}{1:>12.0f}x")
     print(
-        f"{'compiled kernel, one run (min of repeats)':<48}{single_ms:>16.2f}"
+        f"{'compiled kernel, one run (min of repeats)':<60}{single_ms:>16.2f}"
         f"{baseline_ms / single_ms:>12.0f}x"
     )
     print(
-        f"{f'compiled kernel, batch of {B}, 1 thread':<48}{batch_ms:>16.3f}"
+        f"{f'compiled kernel, batch of {B}, 1 thread':<60}{batch_ms:>16.3f}"
         f"{baseline_ms / batch_ms:>12.0f}x"
     )
     print(
-        f"{f'compiled kernel, batch of {B}, {threads} threads':<48}{batch2_ms:>16.3f}"
+        f"{f'compiled kernel, batch of {B}, {threads} threads':<60}{batch2_ms:>16.3f}"
         f"{baseline_ms / batch2_ms:>12.0f}x"
     )
     if c_ms is not None:
         print(
-            f"{f'hand-written C ({c_note}), 1 thread':<48}{c_ms:>16.3f}{baseline_ms / c_ms:>12.0f}x"
+            f"{f'hand-written C ({c_note}), 1 thread':<60}{c_ms:>16.3f}{baseline_ms / c_ms:>12.0f}x"
         )
         print(
             f"numba batch / hand-written C, per run, 1 thread: {batch_ms / c_ms:.2f}x "

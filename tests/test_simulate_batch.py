@@ -136,3 +136,16 @@ def test_bad_batch_inputs_name_the_argument(spring, kw, field):
     with pytest.raises(InputError) as exc:
         simulate_batch(spring, **kw)
     assert exc.value.field == field
+
+
+def test_vector_lanes_and_remainder_lanes_give_the_same_bits():
+    """37 runs: one full chunk of SIMD lanes plus a remainder of 5, which LLVM runs through its
+    scalar remainder loops; each run alone (one lane, scalar) must give the same bits."""
+    sc = scen("sim_scara_noisy.toml", "simulation.duration=0.1")
+    seeds = list(range(500, 537))
+    both = simulate_batch(sc, seeds=seeds, threads=min(2, max_threads()))
+    for i in (0, 5, 31, 32, 36):
+        alone = simulate_batch(sc, seeds=[seeds[i]])
+        assert np.array_equal(alone.out[0], both.out[i]), i
+        assert np.array_equal(alone.final[0], both.final[i]), i
+    assert len({float(v) for v in both.out[:, 0]}) > 30  # the seeds matter
