@@ -127,15 +127,13 @@ class Box:
 
 
 def kinematics(sc, Q: np.ndarray):
-    """x(q) and J(q) of the rows of Q with the simulator's compiled kinematics."""
-    from fpc_verify.sim import simulate as S
+    """x(q) (B, m) and J(q) (B, m, n) of the rows of Q (the compiled sympy model, file values)."""
+    from fpc_verify.search.constants import models
 
-    mod = S.kernel(sc.robot)
-    w = np.zeros(mod.W_LEN)
-    mod.robot_consts(np.ascontiguousarray(S.parameter_values(sc.robot)), w)
-    X, J = np.zeros((len(Q), mod.M)), np.zeros((len(Q), mod.M, mod.N))
-    for i, q in enumerate(Q):
-        mod.robot_kin(w, np.ascontiguousarray(q, dtype=float), X[i], J[i])
+    nm, _ = models(sc.robot)
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    X = np.asarray(nm.x(Q), dtype=float).reshape(len(Q), -1)
+    J = np.asarray(nm.J(Q), dtype=float).reshape(len(Q), sc.robot.m, sc.robot.n)
     return X, J
 
 

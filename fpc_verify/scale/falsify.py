@@ -225,7 +225,7 @@ def falsify(
 
         def absorb(parts: list[Runs], Zs: list[np.ndarray], evs: list[dict]):
             nonlocal done
-            for r, Z, ev in zip(parts, Zs, evs, strict=True):
+            for r, Z, ev in zip(parts, Zs, evs, strict=False):  # chunks past the deadline: none
                 done += len(r)
                 for k in checks:
                     s = np.asarray(ev["scores"][k], dtype=float)
