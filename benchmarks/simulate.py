@@ -8,9 +8,10 @@ samples, 4 RK4 substeps, encoder quantisation and force noise) for
 * single: one run of the compiled kernel (after compilation);
 * batch: ``--batch`` runs (default 4096) with distinct noise seeds in one call, one thread;
 * hand-written C: ``benchmarks/scara_kernel.c``, the same loop written by hand in
-  structure-of-arrays C, built here with ``cc -O3 -march=native`` and called through ctypes on
-  the same inputs (one thread); the two kernels' metrics and final states must agree to 1e-9
-  (relative) or the benchmark fails; skipped with a message where no compiler exists;
+  structure-of-arrays C, built here with ``cc -O3 -march=native -fno-trapping-math`` and
+  called through ctypes on the same inputs (one thread); the two kernels' metrics and final
+  states must agree to 1e-9 (relative) or the benchmark fails; skipped with a message where no
+  compiler exists;
 * threads: the batch with ``threads=2`` against ``threads=1``, wall time.
 
 Usage: ``python benchmarks/simulate.py [--json] [--batch N] [--baseline-seconds S]``.
@@ -80,13 +81,16 @@ def build_c(directory: str) -> tuple[ctypes.CDLL | None, str]:
     if cc is None:
         return None, "no C compiler found (set CC): C column skipped"
     lib = Path(directory) / "scara_kernel.so"
-    cmd = [cc, "-O3", "-march=native", "-shared", "-fPIC", "-o", str(lib), str(C_SOURCE), "-lm"]
+    # -fno-trapping-math: no FP traps are enabled anyway; without it GCC will not if-convert
+    # (so not vectorise) a select whose arm holds a multiplication. Results are unchanged.
+    flags = ["-O3", "-march=native", "-fno-trapping-math"]
+    cmd = [cc, *flags, "-shared", "-fPIC", "-o", str(lib), str(C_SOURCE), "-lm"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         return None, f"C build failed ({' '.join(cmd)}): {res.stderr.strip()[:300]}"
     dll = ctypes.CDLL(str(lib))
     dll.scara_run.restype = ctypes.c_int
-    return dll, " ".join(cmd[:3])
+    return dll, " ".join([Path(cc).name, *flags])
 
 
 def c_inputs(sc, B: int):
@@ -226,23 +230,23 @@ def main(argv=None) -> int:
         f"machine load average (1 min): {load0[0]:.2f} before, {load1[0]:.2f} after, "
         f"on {os.cpu_count()} cores"
     )
-    print(f"{'method':<48}{'ms per 10 s run':>16}{'speed-up':>12}")
-    print(f"{'solve_ivp RK45 restarted at each sample':<48}{baseline_ms:>16.1f}{1:>12.0f}x")
+    print(f"{'method':<60}{'ms per 10 s run':>16}{'speed-up':>12}")
+    print(f"{'solve_ivp RK45 restarted at each sample':<60}{baseline_ms:>16.1f}{1:>12.0f}x")
     print(
-        f"{'compiled kernel, one run (min of repeats)':<48}{single_ms:>16.2f}"
+        f"{'compiled kernel, one run (min of repeats)':<60}{single_ms:>16.2f}"
         f"{baseline_ms / single_ms:>12.0f}x"
     )
     print(
-        f"{f'compiled kernel, batch of {B}, 1 thread':<48}{batch_ms:>16.3f}"
+        f"{f'compiled kernel, batch of {B}, 1 thread':<60}{batch_ms:>16.3f}"
         f"{baseline_ms / batch_ms:>12.0f}x"
     )
     print(
-        f"{f'compiled kernel, batch of {B}, {threads} threads':<48}{batch2_ms:>16.3f}"
+        f"{f'compiled kernel, batch of {B}, {threads} threads':<60}{batch2_ms:>16.3f}"
         f"{baseline_ms / batch2_ms:>12.0f}x"
     )
     if c_ms is not None:
         print(
-            f"{f'hand-written C ({c_note}), 1 thread':<48}{c_ms:>16.3f}{baseline_ms / c_ms:>12.0f}x"
+            f"{f'hand-written C ({c_note}), 1 thread':<60}{c_ms:>16.3f}{baseline_ms / c_ms:>12.0f}x"
         )
         print(
             f"numba batch / hand-written C, per run, 1 thread: {batch_ms / c_ms:.2f}x "
