@@ -245,9 +245,9 @@ def load(path: str | Path) -> dict:
     except (ValueError, RecursionError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise InputError(src, "", f"malformed JSON: {msg[:120]}") from None
+    _check_values(src, doc)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(src, "format", f"not a fpc-verify certificate (expected {FORMAT!r})")
-    _check_values(src, doc)
     schema = json.loads(SCHEMA_FILE.read_text())
     err = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(doc))
     if err is not None:
@@ -350,11 +350,28 @@ def recheck(path: str | Path) -> RecheckReport:
             "every quantity, condition and the verdict recomputed identically "
             "(ball arithmetic, no solver, no sampling)"
         )
+    fails += _corrections_listed(doc)
     if digest(doc) != doc["digest"]:
         fails.append("digest: the file's content was edited after it was saved")
     else:
         checks.append("digest matches")
     return RecheckReport(not fails, checks, fails)
+
+
+def _corrections_listed(doc: dict) -> list[str]:
+    """The corrections a certificate lists are entries of the table, each at most once (the
+    steps that confirmed them are not re-run here: that would need the proof engine)."""
+    from fpc_verify.paper.corrections import CORRECTION_TABLE
+
+    texts = [t for t, _, _ in CORRECTION_TABLE]
+    listed = doc.get("corrections", [])
+    out, seen = [], set()
+    for c in listed:
+        match = [t for t in texts if isinstance(c, str) and c.startswith(t + " [proof steps: ")]
+        if not match or match[0] in seen:
+            out.append(f"corrections: {str(c)[:60]!r} is not a correction of the table (or twice)")
+        seen.update(match)
+    return out
 
 
 from fpc_verify._callable import callable_module  # noqa: E402 - the module is also the API call

@@ -248,7 +248,10 @@ TAMPER = {
     "equilibrium_q": (_qstar, "equilibrium"),
     "sound": (_set("sound", False), "reasons"),
     "statement": (_set("statement/0", "Everything is fine."), "statement[0]"),
-    "corrections": (_set("corrections", []), "corrections"),
+    "corrections": (
+        _set("corrections", ["(25): not needed [proof steps: P1.25 proved]"]),
+        "corrections",
+    ),
     "reasons": (_set("reasons", ["trust me"]), "reasons"),
     "force_range": (_set("force_range/upper/0", 1.0), "force_range.upper[0]"),
     "scenario_hash": (_set("files/scenario/sha256", "0" * 64), "files.scenario.sha256"),
