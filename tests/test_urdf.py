@@ -168,7 +168,7 @@ def test_bad_urdf_cli_one_line(tmp_path):
     assert len(lines) == 1 and out.stdout == ""
     assert lines[0] == (
         f"error: {tmp_path / 'arm.urdf'}: link[name=forearm]/inertial/mass: "
-        "mass must be positive, got 0"
+        "mass must be positive, got 0 (a massless link needs a zero tensor)"
     )
 
 

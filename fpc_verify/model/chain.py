@@ -118,8 +118,17 @@ def _simp(e: sp.Expr) -> sp.Expr:
     and gains nothing.
     """
     e = sp.expand(e)
-    consts = {a: sp.Dummy() for a in e.atoms(sp.sin, sp.cos) if a.args[0].is_number}
+    angles = {a.args[0] for a in e.atoms(sp.sin, sp.cos) if a.args[0].is_number}
+    if not angles:
+        return sp.expand(TR8(e))
+    consts = {}
+    for c in angles:
+        consts[sp.sin(c)], consts[sp.cos(c)] = sp.Dummy(), sp.Dummy()
     e = sp.expand(TR8(e.xreplace(consts)))
+    for c in angles:  # sin(c)^2 = 1 - cos(c)^2: polynomial remainder in the sine's dummy
+        ds, dc = consts[sp.sin(c)], consts[sp.cos(c)]
+        if e.has(ds):
+            e = sp.expand(sp.rem(sp.Poly(e, ds), sp.Poly(ds**2 + dc**2 - 1, ds)).as_expr())
     return e.xreplace({d: a for a, d in consts.items()})
 
 

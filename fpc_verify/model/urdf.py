@@ -8,10 +8,12 @@ damping>`` / ``<limit effort>``.
 
 Revolute and continuous joints are revolute, prismatic joints prismatic; fixed and locked joints
 fold their child links into the parent's frame; a ``floating`` or ``planar`` joint is refused.
-Every movable joint below the base that is not on the chain must be locked. Numbers are exact
-rationals of the decimals written: yourdfpy returns floats, and a decimal with at most 15
-significant digits is recovered exactly from its float; the ``rpy`` angles of an ``<origin>`` are
-recovered as the shortest decimals whose rotation matrix reproduces yourdfpy's bit for bit.
+Every movable joint below the base that is not on the chain must be locked. A link without
+``<inertial>``, or with mass 0 and a zero tensor, is massless; any other mass <= 0 is refused.
+Numbers are exact rationals of the decimals written: yourdfpy returns floats, and a decimal
+with at most 15 significant digits is recovered exactly from its float; the ``rpy`` angles of an
+``<origin>`` are recovered as the shortest decimals whose rotation matrix reproduces yourdfpy's
+bit for bit.
 """
 
 from __future__ import annotations
@@ -72,10 +74,17 @@ def _rpy(M: np.ndarray, where: str, source: str) -> list[sp.Rational]:
     def same(c):
         return np.array_equal(tra.compose_matrix(translate=M[:3, 3], angles=np.array(c)), M)
 
-    for p in range(1, 18):
-        cand = [float(f"{a:.{p}g}") for a in est]
-        if same(cand):
-            return [exact(c) for c in cand]
+    # the written angles may be another solution than euler_from_matrix's (yaw -pi for +pi, or
+    # roll + pi, pi - pitch, yaw + pi): try those and their 2 pi shifts, shortest decimals first
+    r, p, y = est
+    bases = [est, np.array([r + np.pi, np.pi - p, y + np.pi])]
+    shifts = (0.0, -2 * np.pi, 2 * np.pi)
+    triples = [b + np.array(s) for b in bases for s in itertools.product(shifts, repeat=3)]
+    for digits in range(1, 18):
+        for t in triples:
+            cand = [float(f"{a:.{digits}g}") for a in t]
+            if same(cand):
+                return [exact(c) for c in cand]
     steps = [[a, np.nextafter(a, np.inf), np.nextafter(a, -np.inf)] for a in est]
     for cand in itertools.product(*steps):
         if same(cand):
@@ -249,9 +258,15 @@ def _body(chain: Chain, link, k: int, X: sp.Matrix, src: str) -> None:
         return  # no <inertial>: massless; fixed to the world: no dynamics
     where = f"link[name={link.name}]/inertial"
     mass = exact(0 if inertial.mass is None else inertial.mass)
-    if mass <= 0:
-        raise InputError(src, f"{where}/mass", f"mass must be positive, got {float(mass):g}")
     inertia = sp.Matrix(3, 3, [exact(v) for v in np.asarray(inertial.inertia).ravel()])
+    if mass == 0 and inertia == sp.zeros(3, 3):
+        return  # an explicitly massless link (common for tool and sensor frames)
+    if mass <= 0:
+        raise InputError(
+            src,
+            f"{where}/mass",
+            f"mass must be positive, got {float(mass):g} (a massless link needs a zero tensor)",
+        )
     check_inertia(mass, inertia, {}, src, f"{where}/mass", f"{where}/inertia")
     X_b = X * _origin(inertial.origin, where, src)
     chain.bodies.append(Body(k, X_b, mass, sp.zeros(3, 1), inertia))
