@@ -200,3 +200,56 @@ def test_against_pinocchio(path):
 def test_bundled_robots_found():
     names = {p.name for p in BUNDLED}
     assert {"pelican.toml", "pelican_urdf.toml", "puma560_3.toml", "puma560_3_urdf.toml"} <= names
+
+
+def _example_robot_data_urdf(rel: str) -> Path:
+    from importlib import metadata
+
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data not installed: pip install '.[oracle]'")
+    for f in dist.files or []:
+        if str(f).endswith(rel):
+            return Path(dist.locate_file(f))
+    pytest.skip(f"example-robot-data has no {rel}")
+
+
+@pytest.mark.slow
+def test_real_arm_subchain_ur5(tmp_path):
+    """A real arm: UR5 (example-robot-data) base_link -> wrist_1_link, wrist joints locked.
+
+    Its URDF has rpy origins (1.57079632679, -3.14159265359), a massless ee_link and meshes
+    that are not loaded. Compared with Pinocchio's own parse of the same file.
+    """
+    urdf = _example_robot_data_urdf("ur_description/urdf/ur5_robot.urdf")
+    path = tmp_path / "ur5_3.toml"
+    path.write_text(
+        f"""
+[robot]
+name = "UR5 joints 1-3, wrist locked"
+form = "urdf"
+
+[urdf]
+file = "{urdf}"
+base_link = "base_link"
+tip_link = "wrist_1_link"
+locked = {{ wrist_1_joint = 0.3, wrist_2_joint = -0.5, wrist_3_joint = 0 }}
+gravity = {{ values = [0, 0, -9.81], unit = "m/s^2" }}
+task = ["x", "y", "z"]
+friction = [1, 1, 1]
+"""
+    )
+    robot = load_robot(path)
+    assert [s.name for s in robot.q] == ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"]
+    assert robot.T == (150, 150, 150)  # <limit effort>
+    model, fid, g0 = _urdf_pinocchio(path, robot)
+    model.gravity = pin.Motion(np.array(g0), np.zeros(3))
+    num = NumericModel(robot, task=False)
+    rng = np.random.default_rng(4)
+    for k in range(N_CONFIGS):
+        q, v = rng.uniform(-np.pi, np.pi, 3), rng.uniform(-2, 2, 3)
+        ref = _pinocchio_values(model, fid, robot.task_names, q, v)
+        ours = {"H": num.H(q), "Cqd": num.C(q, v) @ v, "g": num.g(q), "x": num.x(q), "J": num.J(q)}
+        for key, value in ours.items():
+            _close(value, ref[key], f"UR5 config {k}: {key}")
