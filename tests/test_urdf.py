@@ -15,6 +15,7 @@ import sympy as sp
 from fpc_verify.cli.model import numeric_model
 from fpc_verify.errors import InputError
 from fpc_verify.model.robot import load_robot
+from fpc_verify.model.symbolic import NumericModel
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = ROOT / "robots"
@@ -51,13 +52,35 @@ def test_puma_urdf_is_puma_dh(puma_pair):
 
 @pytest.mark.parametrize("pair", ["pelican_pair", "puma_pair"])
 def test_model_json_agrees(request, pair):
-    """``model --json`` numbers of the URDF and DH forms agree to 1e-12 at random (q, qdot)."""
+    """``model --json`` numbers of the URDF and DH forms agree to 1e-12 at random (q, qdot).
+
+    Pelican: the whole ``--json`` object (joint and task space); Puma: the joint-space keys and
+    x, J (its task-space model (3) takes minutes to compile, and follows from these).
+    """
     dh, urdf = request.getfixturevalue(pair)
     rng = np.random.default_rng(3)
+    if pair == "pelican_pair":
+        keys = ("H", "C", "g", "F", "x", "J", "detJ", "H_x", "C_x", "F_x", "g_x")
+        evaluate = numeric_model
+    else:
+        keys = ("H", "C", "g", "F", "x", "J")
+        models = {id(r): NumericModel(r, task=False) for r in (dh, urdf)}
+
+        def evaluate(robot, q, qd):
+            m = models[id(robot)]
+            return {
+                "H": m.H(q),
+                "C": m.C(q, qd),
+                "g": m.g(q),
+                "F": m.F(q),
+                "x": m.x(q),
+                "J": m.J(q),
+            }
+
     for _ in range(10):
         q, qd = rng.uniform(-np.pi, np.pi, dh.n), rng.uniform(-2, 2, dh.n)
-        a, b = numeric_model(dh, q, qd), numeric_model(urdf, q, qd)
-        for key in ("H", "C", "g", "F", "x", "J"):
+        a, b = evaluate(dh, q, qd), evaluate(urdf, q, qd)
+        for key in keys:
             va, vb = np.asarray(a[key], float), np.asarray(b[key], float)
             assert np.allclose(va, vb, rtol=1e-12, atol=1e-12 * max(1, np.abs(va).max())), key
 
@@ -220,3 +243,12 @@ def test_exact_rpy(tmp_path):
     # exact expressions, compared to 40 digits (their forms differ)
     assert max(abs(e) for e in (x - tip0).evalf(40)) < 1e-38
     assert sp.Rational(1, 5) in {a.args[0] for a in r.x.atoms(sp.cos)}
+
+
+@pytest.mark.parametrize("name", ["pelican_urdf_spring.toml", "puma560_3_urdf_spring.toml"])
+def test_shipped_urdf_scenarios_load(name):
+    from fpc_verify.model.scenario import load_scenario
+
+    s = load_scenario(ROBOTS / name)
+    assert s.robot.form == "urdf" and len(s.q0) == s.robot.n
+    assert all(lo <= q <= hi for q, (lo, hi) in zip(s.q0, s.workspace, strict=True))
