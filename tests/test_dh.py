@@ -109,7 +109,7 @@ def test_units_on_mass_and_inertia(tmp_path, pelican):
 
 
 BAD_INERTIA = [
-    ("negative mass", ('mass = "m2"', "mass = -1"), "dh.links[1].mass", "negative mass"),
+    ("negative mass", ('mass = "m2"', "mass = -1"), "dh.links[1].mass", "non-positive mass"),
     ("massless with inertia", ('mass = "m2"', "mass = 0"), "dh.links[1].inertia", "massless"),
     (
         "not semidefinite",

@@ -219,7 +219,11 @@ def check_inertia(mass, inertia: sp.Matrix, values, source: str, mass_key: str, 
     m = sp.sympify(mass).xreplace(values)
     if m.is_number:
         if m < 0:
-            raise InputError(source, mass_key, f"negative mass: {float(m):g}")
+            raise InputError(
+                source,
+                mass_key,
+                f"non-positive mass: {float(m):g} (only 0, with a zero tensor: a massless link)",
+            )
     I_v = inertia.xreplace(values)
     if not all(e.is_number for e in I_v):
         return
