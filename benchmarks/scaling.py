@@ -12,8 +12,9 @@ subprocess with a wall-clock budget and an address-space limit (RLIMIT_AS, 8 GiB
   configuration (``fpc_verify.search.constants.workspace_constants``: sampling plus arb Taylor
   models; it also bounds the other constants of Properties 2-6, which is what a certificate
   needs). Needs the task-space model (3), i.e. m = n;
-* ``simulation``: one 1-s run of the closed loop in a fresh kernel cache (generation +
-  compilation + run: "cold"), then the same run again ("warm"). Needs m = n.
+* ``simulation``: one 1-s run of the closed loop; the time is the warm run (kernel compiled),
+  the notes give the first call too, which generates and compiles the kernel when the cache is
+  cold (``--cold-simulation``: always, in a fresh cache directory). Needs m = n.
 
 The DH form gives position-only task coordinates today, so the 4- and 6-joint arms have m = 3:
 their ``mu`` and ``simulation`` stages are not applicable, and the table says so.
@@ -227,19 +228,27 @@ def run_stage(stage: str, case: dict) -> dict:
         }
     if stage == "simulation":
         with tempfile.TemporaryDirectory() as tmp:
-            os.environ["FPC_VERIFY_CACHE_DIR"] = str(Path(tmp) / "cache")
+            if case.get("cold"):
+                os.environ["FPC_VERIFY_CACHE_DIR"] = str(Path(tmp) / "cache")
             from fpc_verify.model.scenario import load_scenario
+            from fpc_verify.sim.codegen import kernel_path
             from fpc_verify.sim.simulate import simulate
 
             path = case.get("scenario") or _spring_scenario(robot, case["center"], Path(tmp))
             sc = load_scenario(path, ["simulation.duration=1"])
+            cached = kernel_path(sc.robot).exists()
             t = time.perf_counter()
             res = simulate(sc, record=False)
-            cold = time.perf_counter() - t
+            first = time.perf_counter() - t
             t = time.perf_counter()
             simulate(sc, record=False)
             warm = time.perf_counter() - t
-            return {"seconds": cold, "detail": f"warm {warm * 1e3:.1f} ms, status {res.status}"}
+            how = "kernel cached on disk" if cached else "cold: code generation + compilation"
+            return {
+                "seconds": warm,
+                "detail": f"warm run {warm * 1e3:.1f} ms; first call {first:.1f} s ({how}); "
+                f"status {res.status}",
+            }
     raise ValueError(stage)
 
 
@@ -345,6 +354,11 @@ def main(argv=None) -> int:
     ap.add_argument("--budget-scale", type=float, default=1.0, help="multiply every budget")
     ap.add_argument("--robots", default="", help="comma-separated names (default: all)")
     ap.add_argument("--out", default=str(ROOT / "docs" / "scaling.md"), help="'-': no file")
+    ap.add_argument(
+        "--cold-simulation",
+        action="store_true",
+        help="simulate in a fresh kernel cache (time code generation and compilation too)",
+    )
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
@@ -365,7 +379,14 @@ def main(argv=None) -> int:
                 if not ok:
                     row["stages"][s] = None
                     continue
-                r = measure(s, case, BUDGETS[s] * args.budget_scale)
+                if s in ("mu", "simulation") and row["m"] != str(row["n"]):
+                    # known from the model stage: no need to derive the model again
+                    row["stages"][s] = {"na": f"needs m = n (m = {row['m']}, position-only task)"}
+                    print(f"{case['name']:<22} {s:<11} n/a", flush=True)
+                    continue
+                r = measure(
+                    s, dict(case, cold=args.cold_simulation), BUDGETS[s] * args.budget_scale
+                )
                 row["stages"][s] = r
                 if s == "model":
                     ok = "seconds" in r
@@ -393,8 +414,9 @@ def main(argv=None) -> int:
         "",
         "Stages: `model` = load + H, g, Christoffel C, Hdot; `property7` = exact check of "
         "Hdot = C + C^T with symbolic parameters; `mu` = sound mu_m / mu_M (and the other "
-        "constants of Properties 2-6) on a +/-5 deg box; `simulation` = one 1-s closed-loop run, "
-        "cold (code generation + numba compilation + run), warm time in the notes.",
+        "constants of Properties 2-6) on a +/-5 deg box; `simulation` = one 1-s closed-loop run "
+        "with the kernel compiled (the first call, with code generation and compilation when the "
+        "cache was cold, is in the notes).",
         "",
         "The 4- and 6-joint arms are the Puma 560 (first 4 links; all 6) from Corke's standard-DH "
         "data; the DH form has position-only task coordinates (m = 3), so the task-space stages "
