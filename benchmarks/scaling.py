@@ -243,7 +243,11 @@ def run_stage(stage: str, case: dict) -> dict:
             t = time.perf_counter()
             simulate(sc, record=False)
             warm = time.perf_counter() - t
-            how = "kernel cached on disk" if cached else "cold: code generation + compilation"
+            how = (
+                "kernel module found in the cache; numba compiles it if its own cache is missing"
+                if cached
+                else "cold: code generation + compilation"
+            )
             return {
                 "seconds": warm,
                 "detail": f"warm run {warm * 1e3:.1f} ms; first call {first:.1f} s ({how}); "
@@ -306,7 +310,8 @@ def _cell(r: dict | None) -> str:
         return f"> {r['timeout']:g} s (budget)"
     if "error" in r:
         return "error"
-    return f"{r['seconds']:.2f} s"
+    t = r["seconds"]
+    return f"{t:.2f} s" if t >= 1 else f"{t * 1e3:.1f} ms"
 
 
 def table(rows: list[dict]) -> list[str]:
