@@ -171,7 +171,10 @@ def _candidates(f: Facts) -> list[sp.Expr]:
 def _prove_all(f: Facts, make, strict: bool = False) -> tuple[bool, list[str]]:
     why = []
     for p in f.pieces:
-        r = prove_ge(make(p), p.lo, p.hi, strict=strict, scale=f.gsf.M)
+        try:
+            r = prove_ge(make(p), p.lo, p.hi, strict=strict, scale=f.gsf.M)
+        except (ValueError, TypeError):  # sympy gave up (e.g. AccumulationBounds): no proof here
+            r = None
         if r is None:
             return False, why
         why.append(f"({p.lo}, {p.hi}): {r}")
