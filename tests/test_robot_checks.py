@@ -149,3 +149,16 @@ def test_property7_numerically_on_the_arm():
     Cx = num.C_x(q, qd)
     assert np.max(np.abs(Hxd - Cx - Cx.T)) < 1e-5 * max(1.0, np.max(np.abs(Hxd)))
     assert JointModel(robot).C.shape == (3, 3)
+
+
+def test_a_robot_rational_in_q_is_an_error_not_a_crash(variant):
+    """Outside the exact task-space checker's scope (H rational in q): the check says `error`
+    with the reason, check-proofs exits 1, nothing raises."""
+    from fpc_verify.kernel.status import ERROR
+    from fpc_verify.model.robot import load_robot
+    from fpc_verify.paper.robot_checks import check_robot
+
+    path = variant("scara.toml", 'H = [["rho1",', 'H = [["rho1 + 1/q1",')
+    checks = {c.id: c for c in check_robot(load_robot(path))}
+    assert checks["Property7.task"].status == ERROR
+    assert "not polynomials" in checks["Property7.task"].evidence

@@ -44,7 +44,7 @@ from fpc_verify.kernel.identities import (
     fmt_ball,
     to_arb,
 )
-from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.kernel.status import ERROR, NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.model.robot import Robot
 from fpc_verify.model.symbolic import JointModel, TaskModel, time_derivative
 from fpc_verify.paper.joint_lyapunov import joint_vdot_identity, wall_vdot_identity
@@ -320,7 +320,13 @@ def check_robot(
         *_guarded(_check_det, robot, tm, workspace),
     )
 
-    out.extend(_task_checks(robot, tm, name))
+    t0 = time.perf_counter()
+    try:
+        out.extend(_task_checks(robot, tm, name))
+    except ValueError as exc:  # outside the checker's scope: the check failed, it did not pass
+        add(
+            "Property7.task", "Property 7 in task space (Hdot_x = C_x + C_x^T)", t0, ERROR, str(exc)
+        )
     return out
 
 
@@ -415,7 +421,10 @@ def _task_checks(robot: Robot, tm: TaskModel, name: str) -> list[RobotCheck]:
         Hp = [[ring.frac(Hn[i, j]) for j in range(m)] for i in range(m)]
         Cp = [[ring.frac(Cn[i, j]) for j in range(m)] for i in range(m)]
         if any(not x.den.is_constant() for row in Hp + Cp for x in row):
-            raise AssertionError("model numerators must be polynomials")
+            raise ValueError(
+                "H_x or C_x numerators are not polynomials in sin/cos of q (a robot rational "
+                "in q): the exact task-space check does not apply"
+            )
         poly = lambda f: f.num * (1 / f.den.leading_coefficient())  # noqa: E731
         R = [
             [

@@ -225,7 +225,14 @@ def _lipschitz(f: Facts, joined: bool | None, join_why: str) -> Claim:
         mx = max_enclosure(sp.diff(p.expr, X) ** 2, lo, hi) if lo < hi else None
         tops.append(None if mx is None else mx[1])
     if tops and None not in tops:
-        top = float(max(tops)) ** 0.5
+        try:
+            top = float(max(tops)) ** 0.5
+        except OverflowError:  # |sigma'|^2 beyond floating point on [-w, w]: no bound to prove
+            return Claim(
+                "def1.lipschitz",
+                NOT_REFUTED,
+                f"|D+sigma|^2 exceeds floating point on [-{w:g}, {w:g}]: no Lipschitz bound proved",
+            )
         tries.append((sp.Rational(format(top * 1.001 + 1e-9, ".4g")), False))
     for bound, exact in tries:
         ok, why = _prove_all(f, lambda p, b=bound: b - sp.diff(p.expr, X))

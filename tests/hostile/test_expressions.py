@@ -212,12 +212,8 @@ def test_check_saturation_rejects(hostile, argv, needle):
 
 
 @pytest.mark.parametrize("spec", ["x - sin(x)", "exp(x)"])
-@pytest.mark.xfail(
-    reason="valid but not a GSF: should be exit 1; the checker "
-    "(paper/saturation_facts.py, kernel/enclosure1d.py) still crashes: exit 3",
-    strict=False,
-)
 def test_check_saturation_unbounded_is_refuted(hostile, spec):
+    """Valid, but not a GSF: exit 1 with the items refuted, never an internal error."""
     hostile.check(["check-saturation", spec, "--M", "100"], expect=1)
 
 
