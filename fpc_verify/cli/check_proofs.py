@@ -15,9 +15,9 @@ otherwise; 2 on bad input. ``--markdown DIR`` also writes the proof documents
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 
+from fpc_verify.cli import _json
 from fpc_verify.cli._text import cut, line, shorten_paths, wrap
 from fpc_verify.kernel.status import CITED, ERROR, NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.paper.proof import ProofReport
@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
 
         write_documents(report, args.markdown)
     if args.json:
-        print(json.dumps(report.to_dict(), indent=1))
+        print(_json.dumps(report.to_dict(), indent=1))
     else:
         print(render(report))
     return report.exit_code()

@@ -24,7 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     report = recheck(args.certificate)
     if args.json:
-        print(json.dumps(report.to_dict(), indent=1))
+        print(json.dumps(report.to_dict(), indent=1, allow_nan=False))  # no NaN, ever
     else:
         for c in report.checks:
             print(f"ok: {c}")
