@@ -10,8 +10,10 @@ Public Python API (the command-line tools are thin views over it)::
     proofs = fpc_verify.check_proofs(scenarios=[sc])   # ProofReport: .exit_code(), .tally()
 
 ``load_robot``, ``load_scenario``, ``certify``, ``check_proofs``, ``check_saturation``,
-``simulate``, ``report`` and ``recheck`` are defined in :mod:`fpc_verify._api` and loaded on first
-use (PEP 562), so ``import fpc_verify`` imports nothing else.
+``simulate``, ``report`` and ``recheck`` are defined in :mod:`fpc_verify._api`; ``sweep``,
+``falsify``, ``replay`` and their result types (``Counterexample``, ``FalsifyResult``) in
+:mod:`fpc_verify.scale`. All are loaded on first use (PEP 562), so ``import fpc_verify`` imports
+nothing else.
 """
 
 from __future__ import annotations
@@ -29,7 +31,13 @@ __all__ = [
     "simulate",
     "report",
     "recheck",
+    "sweep",
+    "falsify",
+    "replay",
+    "Counterexample",
+    "FalsifyResult",
 ]
+_SCALE = {"sweep", "falsify", "replay", "Counterexample", "FalsifyResult"}  # fpc_verify.scale
 
 _MODULES = {"certify", "recheck", "report"}  # sub-modules that are callable as the API function
 
@@ -39,6 +47,8 @@ def __getattr__(name: str) -> Any:
 
     if name in _MODULES:
         return importlib.import_module(f"{__name__}.{name}")
+    if name in _SCALE:
+        return getattr(importlib.import_module(f"{__name__}.scale"), name)
     if name in __all__:
         return getattr(importlib.import_module(f"{__name__}._api"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

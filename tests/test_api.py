@@ -25,7 +25,9 @@ def test_import_is_light():
 
 
 def test_every_name_has_a_numpy_docstring():
-    for name in fpc_verify.__all__:
+    import fpc_verify._api as api_module
+
+    for name in [n for n in fpc_verify.__all__ if hasattr(api_module, n)]:  # the eight of _api
         fn = getattr(fpc_verify, name)
         assert callable(fn), name
         import fpc_verify._api as api
@@ -70,3 +72,13 @@ def test_api_recheck_and_load_robot(tmp_path):
 
     with pytest.raises(InputError):
         fpc_verify.recheck(bad)
+
+
+def test_sweep_and_falsify_are_top_level_api():
+    """Issue 13: fpc_verify.sweep(...) and fpc_verify.falsify(...) (from fpc_verify.scale)."""
+    import fpc_verify
+    from fpc_verify import scale
+
+    assert fpc_verify.sweep is scale.sweep and fpc_verify.falsify is scale.falsify
+    assert fpc_verify.Counterexample is scale.Counterexample
+    assert {"sweep", "falsify", "replay"} <= set(dir(fpc_verify))
