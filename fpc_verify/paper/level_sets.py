@@ -53,17 +53,16 @@ class Sat:
     kind: str
     L: arb | None = None
     M: arb | None = None
+    L_exact: object = None  # the numbers as written, for the compiled sigma
+    M_exact: object = None
 
     def value(self, y: arb) -> arb:
+        """sigma(y), compiled from the one definition (``kernel.arb.saturation_arb``)."""
         if self.kind == "identity":
             return y
-        L, M = self.L, self.M
-        if self.kind == "sigma_h":
-            return _pieces(y, [(None, -M, lambda z: -M + 0 * z), (-M, M, lambda z: z),
-                               (M, None, lambda z: M + 0 * z)])  # fmt: skip
-        out = lambda z, s: s * L + (M - L) * ((z - s * L) / (M - L)).tanh()  # noqa: E731
-        return _pieces(y, [(None, -L, lambda z: out(z, -1)), (-L, L, lambda z: z),
-                           (L, None, lambda z: out(z, 1))])  # fmt: skip
+        from fpc_verify.kernel.arb import saturation_arb
+
+        return saturation_arb(self.kind, self.L_exact, self.M_exact)[0](y)
 
     def primitive(self, y: arb) -> arb:
         """int_0^y sigma(r) dr."""
@@ -83,7 +82,9 @@ class Sat:
 
 def saturation(kind: str, L=None, M=None) -> Sat:
     """A :class:`Sat` from the scenario's numbers, each a ball (``kernel.arb.ball``)."""
-    return Sat(kind, None if L is None else ball(L), None if M is None else ball(M))
+    if kind == "sigma_h":
+        L = M  # (44) is linear on |x| <= M
+    return Sat(kind, None if L is None else ball(L), None if M is None else ball(M), L, M)
 
 
 # -- one axis -----------------------------------------------------------------------------------

@@ -214,18 +214,12 @@ def jacobian_enclosure(sc, Q: list[arb]) -> arb_mat:
 
 
 def positive_definite(S: arb_mat) -> bool:
-    """True when Cholesky in ball arithmetic has certainly positive pivots: every symmetric
-    matrix whose lower triangle lies in the balls of ``S`` is then positive definite."""
+    """Sylvester's criterion in ball arithmetic (:func:`fpc_verify.kernel.single_matrix.pd_proved`):
+    every symmetric matrix in the balls of ``S`` is then positive definite."""
+    from fpc_verify.kernel.single_matrix import pd_proved
+
     n = S.nrows()
-    L = [[arb(0)] * n for _ in range(n)]
-    for j in range(n):
-        d = S[j, j] - sum((L[j][k] ** 2 for k in range(j)), arb(0))
-        if not d > 0:
-            return False
-        L[j][j] = d.sqrt()
-        for i in range(j + 1, n):
-            L[i][j] = (S[i, j] - sum((L[i][k] * L[j][k] for k in range(j)), arb(0))) / L[j][j]
-    return True
+    return pd_proved([[S[i, j] for j in range(n)] for i in range(n)])
 
 
 def lyapunov_holds(M: arb_mat, P_rational: list[list[Fraction]]) -> bool:
