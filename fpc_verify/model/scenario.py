@@ -29,6 +29,12 @@ from fpc_verify.model.units import joint_factors, unit_factor
 
 SATURATIONS = ("sigma_h", "sigma_s")
 FORCE_CONVENTIONS = ("sensor", "eq1")
+#: "world": the paper's (7) in task coordinates x; "wall": (7) in z = R x, R with rows (t, n)
+#: of the plane (t = (-n_2, n_1)), gains given per wall-frame axis (Proposition 1'').
+FRAMES = ("world", "wall")
+#: names of the wall-frame axes, in the order of the gain vectors: tangential, then normal
+WALL_AXES = ("t", "n")
+GAIN_KEYS = ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E", "L_P", "L_F", "L_D", "L_E")
 
 
 @dataclass(frozen=True)
@@ -125,10 +131,19 @@ class Scenario:
     substeps: int
     sensors: Sensors
     raw: dict[str, Any]
+    #: the controller's frame, :data:`FRAMES`; with "wall" the gains are per (t, n) axis
+    frame: str = "world"
 
     @property
     def m(self) -> int:
         return self.robot.m
+
+    def wall_rotation(self) -> tuple[tuple[float, ...], ...]:
+        """R of the wall frame (rows t, n; z = R x), or the identity for the world frame."""
+        if self.frame != "wall":
+            return tuple(tuple(float(i == j) for j in range(self.m)) for i in range(self.m))
+        n1, n2 = self.environment.normal
+        return ((-n2, n1), (n1, n2))
 
 
 def _set_override(data: dict, assignment: str) -> str:
@@ -343,6 +358,7 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
             "simulation",
             "sensors",
             "notes",
+            "controller",
         }
     )
     meta = top.table("scenario")
@@ -355,8 +371,19 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
         data["workspace"] = parse_workspace(workspace, joints, robot.types)
         top = Table(data, source)
 
-    gains = _gains(top.table("gains"), m)
+    ctl = top.table("controller", default={})
+    ctl.unknown_keys({"frame"})
+    frame = ctl.string("frame", default="world", choices=FRAMES)
+    gtab = top.table("gains")
+    if frame == "wall":
+        _named_wall_gains(gtab)
+    gains = _gains(gtab, m)
     env = _environment(top.table("environment"), m)
+    if frame == "wall":
+        if env.kind != "plane":
+            raise ctl.error("frame", f'"wall" needs a plane environment, not a {env.kind}')
+        if m != 2:
+            raise ctl.error("frame", f'"wall" is built for planar tasks (m = 2), not m = {m}')
 
     tg = top.table("targets")
     tg.unknown_keys({"x_d", "f_d", "force_convention"})
@@ -435,4 +462,20 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
         substeps=substeps,
         sensors=sensors,
         raw=data,
+        frame=frame,
     )
+
+
+def _named_wall_gains(tab: Table) -> None:
+    """Wall-frame gains may be written by axis name, ``K_P = { t = 80, n = 8 }``: turn each
+    such table into the (t, n) list the rest of the loader reads."""
+    for key in GAIN_KEYS:
+        val = tab.get(key, None)
+        if not isinstance(val, dict):
+            continue
+        sub = tab.table(key)
+        sub.unknown_keys(set(WALL_AXES))
+        for ax in WALL_AXES:
+            if not sub.has(ax):
+                raise sub.error(ax, "missing (a wall-frame gain names both axes t and n)")
+        tab.data[key] = [val[ax] for ax in WALL_AXES]
