@@ -25,6 +25,7 @@ import sympy as sp
 from flint import arb, fmpq
 
 from fpc_verify.kernel.arb import NoBallRule, compile_expr
+from fpc_verify.kernel.gsf import sym_holds
 from fpc_verify.model.saturation import X
 
 _Y = sp.Symbol("y", positive=True)
@@ -89,40 +90,6 @@ def at_point(expr: sp.Expr, q: sp.Expr) -> arb | None:
     except (NotEnclosable, ZeroDivisionError, ValueError):
         return None
     return v if v.is_finite() else None
-
-
-_HYPERBOLIC = [sp.tanh, sp.sinh, sp.cosh, sp.sech]
-
-
-def _forms(e: sp.Expr):
-    yield e
-    try:
-        ex = e.rewrite(_HYPERBOLIC, sp.exp)
-        if ex != e:
-            yield ex
-        if sp.count_ops(ex) < 150:
-            together = sp.together(ex)
-            yield sp.cancel(together)
-            yield sp.factor(together)
-    except Exception:  # a rewrite sympy cannot do is simply no argument
-        return
-
-
-def sym_holds(e: sp.Expr, strict: bool) -> bool:
-    """sympy decides ``e > 0`` (strict) or ``e >= 0``, and ``e`` finite, for all values of its
-    (real or positive) symbols.
-
-    Forms tried, cheapest first: ``e``; hyperbolic functions rewritten as exponentials; that form
-    over a common denominator, cancelled, and factored. Only hyperbolic functions are rewritten:
-    sympy's general ``rewrite(exp)`` turns ``x**-2`` into ``exp(-2*log(x))``, false for ``x < 0``.
-    """
-    finite = sign = False
-    for f in _forms(e):
-        finite = finite or f.is_finite is True
-        sign = sign or (f.is_positive if strict else f.is_nonnegative) is True
-        if finite and sign:
-            return True
-    return False
 
 
 def _point_holds(e: sp.Expr, f: Callable[[arb], arb], q: fmpq, strict: bool, ends) -> bool:

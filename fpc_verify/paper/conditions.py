@@ -12,12 +12,12 @@ rules.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
 
 import sympy as sp
 from flint import arb
 
 from fpc_verify.kernel.arb import ball, hi_float, lo_float, mid_float
+from fpc_verify.kernel.gsf import gsf_claims, kappa_claim
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, Claim, conjunction
 from fpc_verify.model.saturation import make_saturation
 
@@ -83,25 +83,15 @@ def claim_condition(cid, title, result, claim: Claim, lhs=None, rhs=None):
     )
 
 
-@lru_cache(maxsize=64)
-def _shape_report(kind: str, ratio: sp.Rational | None):
-    """The saturation checker's verdicts on the normalised function (M = 1).
-
-    sigma_h(x; M) = M sigma_h(x/M; 1) and sigma_s(x; L, M) = M sigma_s(x/M; L/M, 1) exactly
-    ((44)-(46); checked symbolically in tests/test_certify_parts.py). Being nondecreasing,
-    Lipschitz with the same sigma'_M, item (a), item (b) with bound M, and strict increase are
-    all invariant under this scaling, so one check per shape covers every M.
-    """
-    from fpc_verify.paper.saturation_check import check_saturation
-
-    gsf = make_saturation(kind, 1, None if ratio is None else ratio)
-    rep = check_saturation(gsf)
-    return gsf.name, rep.item("gsf").claim(), rep.item("si").claim()
+def _shape_report(kind: str, M, L):
+    """The kernel's verdicts (:mod:`fpc_verify.kernel.gsf`) on the saturation with the
+    scenario's own M and L: its name, ``gsf``, ``si``, ``ratio`` claims and the GSF."""
+    g = make_saturation(kind, M, L)
+    c = gsf_claims(g.expr, g.M, g.sigma_prime_M)
+    return g.name, c["gsf"], c["si"], g
 
 
-def _shape(kind: str, M: float, L: float | None):
-    ratio = None if L is None else sp.Rational(repr(float(L))) / sp.Rational(repr(float(M)))
-    return _shape_report(kind, ratio)
+_shape_report.cache_clear = gsf_claims.cache_clear  # what benchmarks/certify.py resets
 
 
 def saturation_conditions(gains) -> list:
@@ -113,15 +103,14 @@ def saturation_conditions(gains) -> list:
         claims = []
         for j in range(len(M)):
             Lj = None if L is None or kind == "sigma_h" else L[j]
-            name, gsf_c, si_c = _shape(kind, M[j], Lj)
+            name, gsf_c, si_c, _ = _shape_report(kind, M[j], Lj)
             parts = [gsf_c] + ([si_c] if need_si else [])
             c = conjunction(f"sigma_{term}{j + 1}", parts, "SI-GSF" if need_si else "GSF")
             claims.append(
                 Claim(
                     c.id,
                     c.status,
-                    f"{term}{j + 1}: M = {M[j]:g} x {name}: "
-                    + "; ".join(f"{p.id} {p.status}" for p in parts),
+                    f"{term}{j + 1}: {name}: " + "; ".join(f"{p.id} {p.status}" for p in parts),
                 )
             )
         c = conjunction(f"SAT.{term}", claims, f"s_{term} is {'an SI-GSF' if need_si else 'a GSF'}")
@@ -137,17 +126,21 @@ def saturation_conditions(gains) -> list:
 
 
 def kappa_condition(gains, kappa: float) -> tuple:
-    """(8) for kappa = max k_Dj (checker), and the smallest kappa: kappa (1 - 1e-6) is refuted."""
-    from fpc_verify.paper.saturation_kappa import check_kappa
-
-    kinds = [gains.saturation["D"]] * len(gains.K_D)
-    L_D = None if gains.L_D is None else list(gains.L_D)
-    c = check_kappa(kinds, list(gains.K_D), list(gains.M_D), kappa, L_D)
-    k_min = max(gains.K_D)
-    below = check_kappa(kinds, list(gains.K_D), list(gains.M_D), k_min * (1 - 1e-6), L_D)
-    k_min_out = k_min if below.status == REFUTED and c.status == PROVED else None
+    """(8) for kappa = max k_Dj (kernel check), and the smallest kappa: kappa (1 - 1e-6) is
+    refuted."""
+    L = gains.L_D if gains.saturation["D"] == "sigma_s" else None
+    sats = [
+        _shape_report(gains.saturation["D"], M, None if L is None else L[j])[3]
+        for j, M in enumerate(gains.M_D)
+    ]
+    q = lambda v: sp.Rational(repr(float(v)))  # noqa: E731
+    c, kmin = kappa_claim(sats, gains.K_D, q(kappa))
+    k_min_out = None
+    if kmin is not None and c.status == PROVED:
+        below, _ = kappa_claim(sats, gains.K_D, q(float(kmin) * (1 - 1e-6)))
+        k_min_out = float(kmin) if below.status == REFUTED else None
     note = (
-        f"; smallest kappa = {k_min:g}: kappa = {k_min * (1 - 1e-6):.9g} is refuted"
+        f"; smallest kappa = {k_min_out:g}: kappa = {k_min_out * (1 - 1e-6):.9g} is refuted"
         if k_min_out is not None
         else ""
     )
@@ -157,7 +150,7 @@ def kappa_condition(gains, kappa: float) -> tuple:
         "prop1",
         Claim("(8)", c.status, c.evidence + note),
         kappa,
-        k_min,
+        float(kmin) if kmin is not None else max(gains.K_D),
     )
     return cond, k_min_out
 
