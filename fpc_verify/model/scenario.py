@@ -21,7 +21,6 @@ from typing import Any
 
 from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
-from fpc_verify.model.chain import refuse_pitch_singularity
 from fpc_verify.model.finite import check_finite_on_box
 from fpc_verify.model.robot import Robot, load_robot
 from fpc_verify.model.tomlio import Table, check_number, parse_value, read_toml
@@ -408,7 +407,10 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
         if not lo < hi:
             raise ws.error(j, f"empty range: lower {lo:g} must be below upper {hi:g}")
         box.append((lo * float(wf), hi * float(wf)))
-    refuse_pitch_singularity(robot, box, source)  # ZYX task angles: pitch = +/-90 deg (chain.py)
+    if robot.pitch_cos2 is not None:  # ZYX task angles: pitch = +/-90 deg (serial chains only)
+        from fpc_verify.model.chain import refuse_pitch_singularity
+
+        refuse_pitch_singularity(robot, box, source)
 
     sim = top.table("simulation")
     sim.unknown_keys({"sample_time", "duration", "substeps", "unit"})

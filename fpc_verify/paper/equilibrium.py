@@ -95,7 +95,7 @@ def numeric(scenario, gains: dict | None = None) -> NumericEquilibrium | None:
     componentwise, and d solves the increasing d + n.(x*(d) - p) = 0. ``None`` when s_P cannot
     balance s_F (|s_F| reaches M_P). :func:`locate` proves the spring's root in ball arithmetic.
     """
-    from fpc_verify.model.saturation import numpy_sigma, sigma_inverse
+    from fpc_verify.model.saturation_forms import numpy_sigma, sigma_inverse
 
     g = _gain_rows(scenario, gains)
     kind = scenario.gains.saturation

@@ -12,7 +12,8 @@ from fractions import Fraction
 import sympy as sp
 
 from fpc_verify.kernel.status import ERROR, NOT_REFUTED, REFUTED, Claim
-from fpc_verify.model.saturation import BumpSaturation, X
+from fpc_verify.model.saturation import X
+from fpc_verify.model.saturation_forms import BumpSaturation
 
 _OPS = {"<=": lambda v: v <= 0, "<": lambda v: v < 0, ">=": lambda v: v >= 0, ">": lambda v: v > 0}
 

@@ -24,7 +24,8 @@ from fpc_verify.kernel.enclosure1d import (
     prove_ge,
 )
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, Claim
-from fpc_verify.model.saturation import GSF, Piece, UnsupportedStructure, X
+from fpc_verify.model.saturation import GSF, X
+from fpc_verify.model.saturation_forms import Piece, UnsupportedStructure
 
 
 def ball(q: sp.Expr):
