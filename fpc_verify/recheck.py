@@ -17,10 +17,13 @@ arithmetic only (the trusted kernel, :mod:`fpc_verify.kernel`), no solver and no
    the workspace), with :func:`fpc_verify.kernel.witness.recheck_bound`; the certificate must
    hold exactly the constants the robot has; a constant that fails is used below as unproved;
 3. the whole certificate is recomputed from those re-checked bounds and the reloaded scenario
-   by :func:`fpc_verify.certify.certify` in ``given`` mode (the saved eps and alpha are
+   by :func:`fpc_verify.paper.certificate.certify` in ``given`` mode (the saved eps and alpha are
    re-checked by Sylvester's criterion in arb, the equilibrium by sign changes and the Krawczyk
    test; nothing else is taken from the file), and every field is compared with the stored one;
-4. the digest matches (an accident check only: it is an unkeyed sha256).
+4. each listed correction is an entry of :mod:`fpc_verify.paper.correction_table`, at most
+   once, tagged with its steps and the statuses they must have; those proof steps are NOT re-run
+   (that needs the proof engine; ``fpc-verify check-proofs`` re-runs them), and the output says so;
+5. the digest matches (an accident check only: it is an unkeyed sha256).
 
 Any difference is reported with the field's path (``quantities.eps_3.lower``, ``gains.B[0]``).
 """
@@ -52,7 +55,7 @@ NOT_RECOMPUTED = (
     "scenario_data",
     "source",
     "robot",
-    "corrections",  # from the proof steps of the certifying run (certify.apply_corrections)
+    "corrections",  # from the certifying run's proof steps; checked against the table only
 )
 
 
@@ -291,10 +294,10 @@ def _same_robot(src: str, doc: dict, scenario, read: dict[str, bytes]) -> list[s
 
 def recheck(path: str | Path) -> RecheckReport:
     """Re-verify a saved certificate; see the module docstring for the steps."""
-    from fpc_verify.certify import certify
     from fpc_verify.kernel.bound import constant_names
     from fpc_verify.kernel.witness import recheck_bound
     from fpc_verify.model.scenario import load_scenario
+    from fpc_verify.paper.certificate import certify
 
     src = str(path)
     doc = load(path)
@@ -350,7 +353,7 @@ def recheck(path: str | Path) -> RecheckReport:
             "every quantity, condition and the verdict recomputed identically "
             "(ball arithmetic, no solver, no sampling)"
         )
-    fails += _corrections_listed(doc)
+    fails += _corrections_listed(doc, checks)
     if digest(doc) != doc["digest"]:
         fails.append("digest: the file's content was edited after it was saved")
     else:
@@ -358,19 +361,33 @@ def recheck(path: str | Path) -> RecheckReport:
     return RecheckReport(not fails, checks, fails)
 
 
-def _corrections_listed(doc: dict) -> list[str]:
-    """The corrections a certificate lists are entries of the table, each at most once (the
-    steps that confirmed them are not re-run here: that would need the proof engine)."""
-    from fpc_verify.paper.corrections import CORRECTION_TABLE
+def _corrections_listed(doc: dict, checks: list) -> list[str]:
+    """Each listed correction is an entry of the table, at most once, tagged with exactly its
+    steps and the statuses they must have (printed ones ``refuted``, corrected ones ``proved``
+    or ``cited``). The steps themselves are not re-run here (that needs the proof engine;
+    ``fpc-verify check-proofs`` re-runs them), and the check line says so."""
+    import re
 
-    texts = [t for t, _, _ in CORRECTION_TABLE]
-    listed = doc.get("corrections", [])
+    from fpc_verify.paper.correction_table import CORRECTION_TABLE
+
+    def form(text, refuted, corrected):  # the one string certify lists for this entry
+        tags = [re.escape(i) + " refuted" for i in refuted]
+        tags += [re.escape(i) + " (?:proved|cited)" for i in corrected]
+        return re.compile(re.escape(text) + r" \[proof steps: " + ", ".join(tags) + r"\]")
+
+    forms = [(e[0], form(*e)) for e in CORRECTION_TABLE]
     out, seen = [], set()
-    for c in listed:
-        match = [t for t in texts if isinstance(c, str) and c.startswith(t + " [proof steps: ")]
-        if not match or match[0] in seen:
+    for c in doc.get("corrections", []):
+        text = next((t for t, f in forms if isinstance(c, str) and f.fullmatch(c)), None)
+        if text is None or text in seen:
             out.append(f"corrections: {str(c)[:60]!r} is not a correction of the table (or twice)")
-        seen.update(match)
+        seen.add(text)
+    if not out:
+        n = len(doc.get("corrections", []))
+        checks.append(
+            f"corrections: {n} listed, each a table entry with the step statuses it needs "
+            "(the proof steps are not re-run here; fpc-verify check-proofs re-runs them)"
+        )
     return out
 
 

@@ -12,6 +12,7 @@ rules.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import sympy as sp
 from flint import arb
@@ -20,6 +21,31 @@ from fpc_verify.kernel.arb import ball, hi_float, lo_float, mid_float
 from fpc_verify.kernel.gsf import gsf_claims, kappa_claim
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, Claim, conjunction
 from fpc_verify.model.saturation import make_saturation
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One condition: its two sides, the margin (lhs - rhs, > 0 when it holds), its status.
+
+    ``margin`` is the sound lower bound of the margin when the enclosure exists, else the value
+    at the attained ends; ``margin_upper`` the value at the attained ends (an upper bound).
+    ``result`` names what needs it: ``"prop1"``, ``"sec4"`` or ``"both"``.
+    """
+
+    id: str
+    title: str
+    lhs: float | None
+    rhs: float | None
+    margin: float | None
+    margin_upper: float | None
+    holds: bool
+    status: str
+    evidence: str
+    result: str
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
 
 CONSTANTS_OF = {
     "(18)": ("mu_m", "mu_M", "k_c34", "f_m", "f_M"),
@@ -37,8 +63,6 @@ def _f(a: arb | None, side: str) -> float | None:
 
 def make(cid, title, result, lhs_iv, rhs_iv, lhs_att, rhs_att, inputs_proved, evidence):
     """A "lhs > rhs" condition from enclosures (``*_iv``, may be None) and attained values."""
-    from fpc_verify.certify import Condition
-
     m_iv = None if lhs_iv is None or rhs_iv is None else lhs_iv - rhs_iv
     m_att = None if lhs_att is None or rhs_att is None else lhs_att - rhs_att
     holds = bool(inputs_proved and m_iv is not None and m_iv > 0)
@@ -66,8 +90,6 @@ def make(cid, title, result, lhs_iv, rhs_iv, lhs_att, rhs_att, inputs_proved, ev
 
 
 def claim_condition(cid, title, result, claim: Claim, lhs=None, rhs=None):
-    from fpc_verify.certify import Condition
-
     margin = None if lhs is None or rhs is None else lhs - rhs
     return Condition(
         cid,
@@ -176,8 +198,6 @@ def _a1(scenario, iv, att, proved):
     detail = ", ".join(
         f"T_{k + 1} = {float(scenario.robot.T[k]):g} vs B_g{k + 1} <= {r.rhs:.6g}" for k, r in rows
     )
-    from fpc_verify.certify import Condition
-
     return Condition(
         "A1",
         "Assumption 1: T_i > B_gi",
@@ -193,8 +213,6 @@ def _a1(scenario, iv, att, proved):
 
 
 def _a2(env):
-    from fpc_verify.certify import Condition
-
     if env.kind == "spring":
         k = min(env.K_e)
         return Condition(
@@ -251,8 +269,6 @@ def _a3(scenario, fr):
         f"the linear range {thr[j]:g} N of s_e{'' if env.force_bound is None else ' / bound (5)'}"
         "; (14) assumes the controller's force term equals f_e"
     )
-    from fpc_verify.certify import Condition
-
     return Condition(
         "A3",
         "|f_ej| <= L_Ej on W (s_e linear, so (14) holds)",
@@ -269,8 +285,6 @@ def _a3(scenario, fr):
 
 def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, eq, fr):
     """All conditions, the list of those not evaluated (and why), and the smallest kappa."""
-    from fpc_verify.certify import Condition
-
     env, g = scenario.environment, scenario.gains
     conds, not_eval = [], []
     Qi = Q_iv
