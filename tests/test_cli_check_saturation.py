@@ -98,7 +98,7 @@ def test_installed_entry_point():
     )
     assert proc.returncode == 0, proc.stderr
     items = {i["id"]: i["status"] for i in json.loads(proc.stdout)["items"]}
-    assert items["gsf"] == items["lgsf"] == items["item7"] == "proved"
+    assert items["gsf"] == items["lgsf"] == "proved" and items["item7"] == "cited"
     bad = subprocess.run(
         ["fpc-verify", "check-saturation", "x", "--M", "nope"], capture_output=True, text=True
     )

@@ -13,7 +13,7 @@ from flint import arb
 
 from fpc_verify.errors import InputError
 from fpc_verify.kernel.enclosure1d import at_point, prove_ge
-from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, STATUSES, Claim
+from fpc_verify.kernel.status import CITED, NOT_REFUTED, PROVED, REFUTED, STATUSES, Claim
 from fpc_verify.model.saturation import X, from_expression, sigma_h, sigma_s
 from fpc_verify.paper.saturation_check import DEFINITION, STATEMENTS, check_saturation
 from fpc_verify.paper.saturation_kappa import check_kappa
@@ -39,6 +39,19 @@ def status(r, cid):
     return r.item(cid).status
 
 
+#: Items whose verdict, when it holds, is Definition 1's hand argument applied (cited).
+ARGUED = {"item3", "item4", "item5", "item6.a", "item6.b", "item7"}
+
+
+def established(r, cid) -> bool:
+    """proved, or cited with its theorem named and every claim it uses proved for r."""
+    it = r.item(cid)
+    if it.status == CITED:
+        assert it.cites and cid in ARGUED, (cid, it.evidence)
+        return all(r.item(u).status == PROVED for u in it.uses)
+    return it.status == PROVED
+
+
 def test_every_item_reported_with_one_of_three_words():
     r = report("s")
     assert [i.id for i in r.items] == ALL_IDS
@@ -51,7 +64,8 @@ def test_every_item_reported_with_one_of_three_words():
 
 def test_sigma_s_everything_proved():
     r = report("s")
-    assert all(i.status == PROVED for i in r.items), [(i.id, i.status) for i in r.items]
+    assert all(established(r, i.id) for i in r.items), [(i.id, i.status) for i in r.items]
+    assert {i.id for i in r.items if i.status == CITED} == ARGUED  # hand arguments: not proved
     assert r.gsf.sigma_prime_M == 1 and r.gsf.is_strictly_increasing is True
     assert r.L_max == sp.Rational(9, 4) and r.exit_code(False) == 0 == r.exit_code(True)
     assert r.item("item6.a").applies is True and r.item("item7").applies is True
@@ -63,7 +77,10 @@ def test_sigma_h_verdicts():
     r = report("h")
     want_refuted = {"si"}
     for it in r.items:
-        assert it.status == (REFUTED if it.id in want_refuted else PROVED), (it.id, it.evidence)
+        if it.id in want_refuted:
+            assert it.status == REFUTED, (it.id, it.evidence)
+        else:
+            assert established(r, it.id), (it.id, it.status, it.evidence)
     assert r.gsf.sigma_prime_M == 1 and r.gsf.is_strictly_increasing is False
     assert r.L_max == sp.Rational(7, 2)
     # item 6 does not apply; item 7 holds for |v| < M and the printed failure at v = M is real
@@ -82,7 +99,7 @@ def test_sigma_h_verdicts():
 def test_tanh_is_a_strictly_increasing_gsf_but_no_lgsf():
     r = report("tanh")
     for cid in ("gsf", "si", "item1", "item2", "item3", "item4", "item5", "item6.b", "eq8"):
-        assert status(r, cid) == PROVED, (cid, r.item(cid).evidence)
+        assert established(r, cid), (cid, r.item(cid).evidence)
     assert status(r, "def1.c") == REFUTED and r.L_max == 0
     assert "Taylor" in r.item("def1.c").evidence
     assert r.item("item7").applies is False and r.exit_code(False) == 0
@@ -114,7 +131,7 @@ def test_identity_is_unbounded():
     assert abs(q) > sp.Rational(5, 2)
     assert status(r, "item1") == REFUTED  # D+sigma = 1 does not tend to 0
     assert status(r, "item6.b") == REFUTED and r.item("item6.b").applies is True
-    assert status(r, "item3") == PROVED  # holds without boundedness
+    assert status(r, "item3") == CITED and established(r, "item3")  # holds without boundedness
 
 
 def test_hard_saturation_not_vanishing_at_zero():
@@ -153,7 +170,9 @@ def test_more_functions(text, M, L, cid, want):
 def test_definition_level_findings():
     assert DEFINITION["item1"].status == REFUTED and "bump" in DEFINITION["item1"].evidence
     for cid in ("item2", "item3", "item4", "item5", "item6.a", "item6.b", "item7", "eq8"):
-        assert DEFINITION[cid].status == PROVED
+        c = DEFINITION[cid]  # hand proofs: cited, with the theorem and the clauses they use
+        assert c.status == CITED and c.cites and c.to_dict()["cites"] == c.cites, cid
+        assert all(u in STATEMENTS for u in c.uses), (cid, c.uses)
     assert report("s").item("item1").implied.status == REFUTED
 
 

@@ -70,11 +70,16 @@ class Claim:
         One of :data:`STATUSES`.
     evidence
         The argument, the counterexample, or the sample count, in words a user can check.
+    cites, uses
+        For a ``cited`` claim: the theorem applied (name, and where it is stated) and the ids of
+        the claims that are its hypotheses (each ``proved`` or ``cited``).
     """
 
     id: str
     status: str
     evidence: str
+    cites: str = ""
+    uses: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         check_status(self.status)
@@ -87,8 +92,11 @@ class Claim:
     def refuted(self) -> bool:
         return self.status == REFUTED
 
-    def to_dict(self) -> dict[str, str]:
-        return {"id": self.id, "status": self.status, "evidence": self.evidence}
+    def to_dict(self) -> dict:
+        out = {"id": self.id, "status": self.status, "evidence": self.evidence}
+        if self.cites:
+            out |= {"cites": self.cites, "uses": list(self.uses)}
+        return out
 
 
 def conjunction(id: str, claims: list[Claim], what: str) -> Claim:

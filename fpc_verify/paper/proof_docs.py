@@ -138,8 +138,8 @@ def statement_document(report: ProofReport, stem: str) -> str:
 
 
 def definition_document() -> str:
-    """Definition 1 (GSF): which of its items 1-7 follow for every GSF (the hand proofs and the
-    counterexample of :mod:`fpc_verify.paper.saturation_check`)."""
+    """Definition 1 (GSF): which of its items 1-7 follow for every GSF (the hand proofs, cited,
+    and the counterexample of :mod:`fpc_verify.paper.saturation_check`)."""
     from fpc_verify.paper.saturation_check import DEFINITION, STATEMENTS
 
     out = [HEADER, "", "# Definition 1: generalized saturation functions, items 1-7", "", LEGEND]
@@ -151,7 +151,10 @@ def definition_document() -> str:
     ]
     for cid, claim in DEFINITION.items():
         out += [f"### {cid}: {claim.status}", "", _md(STATEMENTS.get(cid, cid)), ""]
-        out += [f"- status: **{claim.status}**", f"- evidence: {_md(claim.evidence)}", ""]
+        out += [f"- status: **{claim.status}**", f"- evidence: {_md(claim.evidence)}"]
+        if claim.cites:  # a hand proof: the theorem applied and the clauses it uses
+            out += [f"- cites: {_md(claim.cites)}", f"- uses: {', '.join(claim.uses) or '-'}"]
+        out.append("")
     return "\n".join(out).rstrip() + "\n"
 
 

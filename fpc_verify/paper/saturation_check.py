@@ -1,11 +1,17 @@
 """Checker for Definition 1 of the paper, its items 1-7, and inequality (8).
 
 For one candidate function, :func:`check_saturation` gives a verdict per statement
-(:data:`~fpc_verify.kernel.status.PROVED`, :data:`~fpc_verify.kernel.status.REFUTED` with the
-counterexample, or :data:`~fpc_verify.kernel.status.NOT_REFUTED` with the sample count) and,
-separately,
-whether Definition 1 *implies* the statement for every GSF (:data:`DEFINITION`, robot- and
-function-independent, established by the hand proofs and the counterexample written here).
+(:data:`~fpc_verify.kernel.status.PROVED` when computed: exact algebra, sympy, or ball
+arithmetic; :data:`~fpc_verify.kernel.status.CITED` when the verdict is one of the hand arguments
+below applied to the function's own proved claims, named in ``cites`` and ``uses``;
+:data:`~fpc_verify.kernel.status.REFUTED` with the counterexample; or
+:data:`~fpc_verify.kernel.status.NOT_REFUTED` with the sample count) and, separately, whether
+Definition 1 *implies* the statement for every GSF (:data:`DEFINITION`, robot- and
+function-independent): item 1 is refuted by the counterexample computed here; items 2-7 and (8)
+are hand proofs written out in the evidence, so they are ``cited`` (``cites``: the standard
+results they apply; ``uses``: the clauses of Definition 1 they rest on, which are the hypotheses
+of "every GSF"), not ``proved``. A certificate does not use this module: it checks its own
+saturations with :mod:`fpc_verify.kernel.gsf`.
 
 How the items are read (decided here; the paper leaves it open):
 
@@ -17,7 +23,7 @@ How the items are read (decided here; the paper leaves it open):
 * Items 3-5 for one ``k > 0`` are the same statement for ``k = 1`` at ``s = k*x`` (substitute
   ``u = k r``; item 3 multiplied by ``k``), so they hold for every ``k > 0`` or for none. The
   paper's "there is a constant k > 0" is weaker than what the proof of Proposition 1 uses
-  (``k = k_Fj``, ``k_Pj``): every ``k > 0``, which is what is proved.
+  (``k = k_Fj``, ``k_Pj``): every ``k > 0``, which is what is checked.
 * Item 1 does NOT follow from Definition 1 (counterexample :class:`BumpSaturation`); items 2-7
   do. Item 6a is a restatement of "strictly increasing", true for every function. Item 6b's
   bound ``M + |sigma(a)|`` is right and cannot be improved in general. Item 7 holds for every
@@ -31,7 +37,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import sympy as sp
 
-from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, Claim, conjunction
+from fpc_verify.kernel.status import CITED, NOT_REFUTED, PROVED, REFUTED, Claim, conjunction
 from fpc_verify.model.saturation import GSF, X
 from fpc_verify.paper.saturation_bump import bump_item1_claim
 from fpc_verify.paper.saturation_facts import Facts, analyse, ball, rat
@@ -71,24 +77,32 @@ class ItemResult:
     evidence: str
     applies: bool | None = None
     implied: Claim | None = None
+    cites: str = ""
+    uses: tuple[str, ...] = ()
 
     @property
     def statement(self) -> str:
         return STATEMENTS[self.id]
 
     def claim(self) -> Claim:
-        return Claim(self.id, self.status, self.evidence)
+        return Claim(self.id, self.status, self.evidence, self.cites, self.uses)
 
     def to_dict(self) -> dict:
         out = {"id": self.id, "status": self.status, "evidence": self.evidence}
         out["statement"] = self.statement
+        if self.cites:
+            out |= {"cites": self.cites, "uses": list(self.uses)}
         if self.applies is not None:
             out["applies"] = self.applies
         if self.implied is not None:
             out["implied_by_definition"] = {
                 "status": self.implied.status,
                 "evidence": self.implied.evidence,
-            }
+            } | (
+                {"cites": self.implied.cites, "uses": list(self.implied.uses)}
+                if self.implied.cites
+                else {}
+            )
         return out
 
 
@@ -125,47 +139,71 @@ DEFINITION: dict[str, Claim] = _LazyDefinition(
     {
         "item2": Claim(
             "item2",
-            PROVED,
+            CITED,
             "nondecreasing gives D+sigma >= 0; a Lipschitz constant l gives D+sigma <= l; "
             "(a) makes sigma nonconstant so l > 0: take sigma'_M = l",
+            cites="the definitions of D+ (upper right Dini derivative) and of a Lipschitz constant",
+            uses=("def1.nondecreasing", "def1.lipschitz", "def1.a"),
         ),
         "item3": Claim(
             "item3",
-            PROVED,
+            CITED,
             "for every k > 0: with s = kx, int_0^x sigma(kr)dr = (1/k) int_0^s sigma; for s > 0, "
             "0 <= sigma(u) <= sigma'_M u gives the upper bound, and sigma(u) >= sigma(s) - "
             "sigma'_M (s - u) >= 0 on [s - sigma(s)/sigma'_M, s] gives int_0^s sigma >= "
             "sigma(s)^2/(2 sigma'_M); s < 0 alike. The paper's 'there is a constant k' is weaker "
             "than this 'every k > 0', which Proposition 1 needs",
+            cites="comparison of integrals (monotonicity of the integral), substituting u = k r",
+            uses=("def1.nondecreasing", "def1.lipschitz", "def1.a", "item2"),
         ),
-        "item4": Claim("item4", PROVED, "for every k > 0: sigma(kr) has the sign of r by (a)"),
+        "item4": Claim(
+            "item4",
+            CITED,
+            "for every k > 0: sigma(kr) has the sign of r by (a)",
+            cites="comparison of integrals (an integrand of the sign of r)",
+            uses=("def1.lipschitz", "def1.a"),
+        ),
         "item5": Claim(
             "item5",
-            PROVED,
+            CITED,
             "for every k > 0: for x >= 1/k, sigma(kr) >= sigma(1) > 0 on [1/k, x] "
             "(nondecreasing, (a)), so the integral is >= sigma(1)(x - 1/k) -> oo; x < 0 alike",
+            cites="comparison of integrals (a lower bound growing linearly)",
+            uses=("def1.nondecreasing", "def1.a"),
         ),
-        "item6.a": Claim("item6.a", PROVED, "restates strict increase: true for every function"),
+        "item6.a": Claim(
+            "item6.a",
+            CITED,
+            "restates strict increase: true for every function",
+            cites="the definition of strictly increasing (a restatement)",
+            uses=(),
+        ),
         "item6.b": Claim(
             "item6.b",
-            PROVED,
+            CITED,
             "sigma_bar is nondecreasing, SI, Lipschitz, (a) by 6a, |sigma_bar| <= |sigma(x+a)| + "
             "|sigma(a)| <= M + |sigma(a)|; the bound is sharp: sup|sigma_bar| = max(sup sigma - "
             "sigma(a), sigma(a) - inf sigma) = M + |sigma(a)| when sigma -> +-M",
+            cites="the triangle inequality; sup and inf of a monotone function are its limits",
+            uses=("def1.lipschitz", "def1.b", "si", "item6.a"),
         ),
         "item7": Claim(
             "item7",
-            PROVED,
+            CITED,
             "for every v with |v(eta)| < L (continuity of v is not needed): for x > 0, "
             "sigma(v + x) >= sigma(min(v + x, L)) = min(v + x, L) > v = sigma(v); x < 0 alike. "
             "Fails for |v| <= L in general: sigma_h, v = M, x = 1",
+            cites="order preservation of a nondecreasing function, with (c)",
+            uses=("def1.nondecreasing", "def1.c"),
         ),
         "eq8": Claim(
             "eq8",
-            PROVED,
+            CITED,
             "both inequalities of (8) are, componentwise, |sigma_j(k_j t)| <= kappa |t| (given t "
             "sigma_j(k_j t) >= 0, i.e. (a)); so (8) holds with kappa = max_j k_j sigma'_jM, "
             "and the smallest kappa is max_j k_j sup_{u != 0} sigma_j(u)/u",
+            cites="componentwise reduction of (8) (theta = t e_j, and the sum over j)",
+            uses=("def1.a", "def1.lipschitz", "item2"),
         ),
     }
 )
@@ -202,14 +240,26 @@ class SaturationReport:
 
 
 def _from(cid: str, c: Claim, **kw) -> ItemResult:
-    return ItemResult(cid, c.status, c.evidence, implied=DEFINITION.get(cid), **kw)
+    return ItemResult(
+        cid, c.status, c.evidence, implied=DEFINITION.get(cid), cites=c.cites, uses=c.uses, **kw
+    )
+
+
+def _cited(cid: str, evidence: str, uses: tuple[str, ...]) -> Claim:
+    """``cid`` for this function by Definition 1's hand argument (:data:`DEFINITION`) applied to
+    the function's own claims ``uses`` (each proved here): ``cited``, never ``proved``."""
+    return Claim(cid, CITED, evidence, DEFINITION[cid].cites, uses)
 
 
 def _theorem(f: Facts, cid: str, keys: tuple[str, ...], extra: str = "") -> ItemResult | None:
     if not f.ok(*keys):
         return None
     ev = f"follows from {', '.join(keys)} (proved above) by the argument of Definition 1: "
-    return _from(cid, Claim(cid, PROVED, ev + DEFINITION[cid].evidence + extra))
+    return _from(cid, _cited(cid, ev + DEFINITION[cid].evidence + extra, _ids(keys)))
+
+
+def _ids(keys) -> tuple[str, ...]:
+    return tuple(k if k == "si" else f"def1.{k}" for k in keys)
 
 
 def _integral(f: Facts, s: sp.Rational, n: int = 48):
@@ -363,10 +413,10 @@ def _item6(f: Facts) -> list[ItemResult]:
         PROVED: "here sigma is strictly increasing",
         REFUTED: "here sigma is NOT strictly increasing: the premise fails, and the conclusion",
     }.get(si.status, "strict increase is only sampled")
-    a = Claim(
+    a = _cited(
         "item6.a",
-        PROVED,
         f"6a restates strict increase, so it holds for every sigma; {note}: {si.evidence}",
+        (),
     )
     out = [_from("item6.a", a, applies=applies)]
     lims = f"; here sup sigma = {f.limits.get('+')}, inf sigma = {f.limits.get('-')} (sympy)"
@@ -379,7 +429,8 @@ def _item6(f: Facts) -> list[ItemResult]:
     elif f.ok("lipschitz", "b"):
         ev = "follows from lipschitz, b (proved) and the premise SI: "
         ev += DEFINITION["item6.b"].evidence
-        b = Claim("item6.b", PROVED, ev + (lims if f.ok("nondecreasing") else ""))
+        ev += lims if f.ok("nondecreasing") else ""
+        b = _cited("item6.b", ev, _ids(("lipschitz", "b")))
     elif si.proved and f["b"].refuted:
         b = _bar_bound(f) or f.sampled("item6.b", "sigma_bar bounded")
     elif si.proved and f["lipschitz"].refuted:
@@ -423,7 +474,7 @@ def _item7(f: Facts, L: sp.Expr | None) -> ItemResult:
         more = "; in fact for every v, as sigma is strictly increasing" if f["si"].proved else ""
         ev = f"holds for every v with |v(eta)| < L = {sp.Min(use_L, f.gsf.M)} "
         ev += f"((c) and nondecreasing proved){more}{fails}"
-        return _from("item7", Claim("item7", PROVED, ev), applies=True)
+        return _from("item7", _cited("item7", ev, _ids(("c", "nondecreasing"))), applies=True)
     if c.refuted:
         more = (
             "; its conclusion holds for every v anyway (strictly increasing)"
