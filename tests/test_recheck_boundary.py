@@ -7,7 +7,11 @@
 * dynamically, ``fpc-verify recheck`` runs in a subprocess in which cvxpy, clarabel, scipy, numba,
   matplotlib and jinja2 cannot be imported (a ``sitecustomize`` on PYTHONPATH installs a
   ``sys.meta_path`` finder that refuses them), accepts a certificate, and loads at most
-  :data:`BUDGET` lines of package code (every ``fpc_verify.*`` module in ``sys.modules``).
+  :data:`BUDGET` physical lines of package code: every ``fpc_verify.*`` module in
+  ``sys.modules`` except the CLI view (``fpc_verify.cli`` dispatch and ``fpc_verify.cli.recheck``,
+  which parse arguments and print; they decide nothing), i.e. what ``fpc_verify.recheck.recheck``
+  loads. The failure message also gives the code-only count (no blank, comment or docstring
+  lines).
 """
 
 from __future__ import annotations
@@ -26,13 +30,15 @@ from .conftest import ROBOTS
 PKG = ROBOTS.parent / "fpc_verify"
 BANNED = ("cvxpy", "clarabel", "scipy", "numba", "matplotlib", "jinja2")
 UNTRUSTED = ("fpc_verify.search", "fpc_verify.sim", "fpc_verify.report", "fpc_verify.cli")
-#: Lines of package code a recheck may load. Issue 10 asks for 4,000; today's trusted base is
-#: larger (docs/certificate.md, "Trusted base"): this bound stops it from growing while it is
-#: cut down (the saturation checker and the model loaders are the largest parts). The input
-#: limits of issue 14, the serial-chain model of issue 12 and the corrections table brought it
-#: from 7,609 to about 9,234 lines when they were merged.
+#: Lines of package code a recheck may load. Issue 10 asks for 4,000. The cut of issue 10's
+#: leftovers (kernel/gsf.py instead of the whole saturation checker, paper/certificate.py split
+#: from certify.py, model.chain only for serial chains, the float/user-expression half of
+#: model/saturation.py and the corrections logic not loaded) brought the SCARA spring recheck
+#: from 8,956 to 7,051 physical lines (about 4,950 code-only); what is left is executed by the
+#: re-derivation itself (scenario and robot loaders, expression parser, symbolic model, the
+#: kernel's witness re-checks, conditions). TARGET is not reached: BUDGET stops growth.
 TARGET = 4000
-BUDGET = 9300
+BUDGET = 7150
 
 BLOCKER = """
 import importlib.abc, sys
@@ -49,17 +55,31 @@ PROBE = """
 import sys
 from fpc_verify.cli import main
 code = main(["recheck", sys.argv[1]])
-lines = {{}}
+import ast
+VIEW = ("fpc_verify.cli", "fpc_verify.cli.recheck")
+def code_only(text):
+    doc = set()
+    for node in ast.walk(ast.parse(text)):
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.Expr) and isinstance(
+            getattr(body[0], "value", None), ast.Constant) and isinstance(body[0].value.value, str):
+            doc.update(range(body[0].lineno, body[0].end_lineno + 1))
+    return sum(1 for i, x in enumerate(text.splitlines(), 1)
+               if x.strip() and not x.strip().startswith("#") and i not in doc)
+lines, only = {{}}, {{}}
 for name, mod in sorted(sys.modules.items()):
     f = getattr(mod, "__file__", None)
     if name.startswith("fpc_verify") and f:
         with open(f, encoding="utf-8") as fh:
-            lines[name] = sum(1 for _ in fh)
+            text = fh.read()
+        if name not in VIEW:
+            lines[name] = len(text.splitlines())
+            only[name] = code_only(text)
 leaked = sorted(m for m in sys.modules if m.split(".")[0] in {banned!r})
 untrusted = sorted(m for m in lines if m.startswith({untrusted!r}) and m != "fpc_verify.cli"
                    and not m.startswith("fpc_verify.cli.recheck"))
 print("RESULT", __import__("json").dumps({{"code": code, "lines": lines, "leaked": leaked,
-                                            "untrusted": untrusted}}))
+                                            "untrusted": untrusted, "code_only": only}}))
 """
 
 
@@ -151,7 +171,8 @@ def test_recheck_without_solvers_and_within_the_line_budget(certificate, tmp_pat
     assert res["code"] == 0, r.stdout + r.stderr
     assert res["leaked"] == []
     assert res["untrusted"] == []
-    total = sum(res["lines"].values())
+    total, only = sum(res["lines"].values()), sum(res["code_only"].values())
     top = sorted(res["lines"].items(), key=lambda kv: -kv[1])[:8]
-    assert total <= BUDGET, f"recheck loads {total} lines of package code; largest: {top}"
+    print(f"recheck loads {total} physical lines of package code ({only} code-only)")
+    assert total <= BUDGET, f"recheck loads {total} lines ({only} code-only); largest: {top}"
     assert TARGET <= BUDGET
