@@ -103,3 +103,39 @@ def test_malformed_json_is_bad_input(tmp_path, capsys):
     assert main(["recheck", str(bad)]) == 2
     err = capsys.readouterr().err
     assert str(bad) in err and "malformed JSON" in err and "Traceback" not in err
+
+
+def test_corrections_checked_against_the_table_and_said_not_rerun(saved, tmp_path):
+    from fpc_verify.paper.corrections import confirmed_corrections
+
+    from .test_corrections import results
+
+    listed, _ = confirmed_corrections(results(P1_Vcpd="cited"))  # what certify-gains lists
+
+    def listing(doc):
+        doc["corrections"] = list(listed)
+
+    good = _edit(saved, tmp_path, listing)
+    rep = recheck(good)
+    assert rep.ok, rep.failures
+    line = next(c for c in rep.checks if c.startswith("corrections:"))
+    assert "5 listed" in line and "not re-run" in line and "check-proofs" in line
+
+    def retag(doc):  # the printed step claimed proved: not a status the table allows
+        doc["corrections"] = [c.replace("P1.34 refuted", "P1.34 proved") for c in listed]
+
+    def twice(doc):
+        doc["corrections"] = listed + listed[:1]
+
+    def drop_step(doc):  # a tag list that leaves out one of the entry's steps
+        doc["corrections"] = [c.replace(", P1.Vcpd cited", "") for c in listed]
+
+    def invented(doc):
+        doc["corrections"] = [
+            *listed,
+            "(17): the equilibrium is unique [proof steps: P1.17 proved]",
+        ]
+
+    for change in (retag, twice, drop_step, invented):
+        rep = recheck(_edit(saved, tmp_path, change))
+        assert not rep.ok and any(f.startswith("corrections:") for f in rep.failures), change

@@ -25,8 +25,8 @@ from functools import lru_cache
 import sympy as sp
 
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED, Claim, conjunction
+from fpc_verify.model.saturation import X
 
-X = sp.Symbol("x", real=True)  # the same symbol as fpc_verify.model.saturation.X
 _Y = sp.Symbol("y", positive=True)
 _HYPERBOLIC = [sp.tanh, sp.sinh, sp.cosh, sp.sech]
 
