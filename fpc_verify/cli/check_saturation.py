@@ -139,9 +139,8 @@ def render(report: SaturationReport, with_L: bool = False) -> str:
     ]
     rows = []
     for it in report.items:
-        implied = (
-            "-" if it.implied is None else ("yes (proved)" if it.implied.proved else "NO (refuted)")
-        )
+        imp = it.implied
+        implied = "-" if imp is None else "NO (refuted)" if imp.refuted else f"yes ({imp.status})"
         status = _word(it.status) + ("" if it.applies is not False else ", vacuous")
         rows.append(f"{it.id:<19}{status:<24}{implied:<18}{it.statement}")
         rows.append(
@@ -149,6 +148,8 @@ def render(report: SaturationReport, with_L: bool = False) -> str:
                 it.evidence, width=110, initial_indent="    why: ", subsequent_indent="         "
             )
         )
+        if it.cites:  # a hand argument applied to this function's proved claims
+            rows.append(f"    cites: {it.cites} (uses {', '.join(it.uses) or 'nothing'})")
         if it.implied is not None and not it.implied.proved:
             rows.append(
                 textwrap.fill(
@@ -158,4 +159,12 @@ def render(report: SaturationReport, with_L: bool = False) -> str:
                     subsequent_indent="           ",
                 )
             )
-    return "\n".join(head + rows)
+    cited = sorted({c.cites for it in report.items for c in (it, it.implied) if c and c.cites})
+    count = {w: sum(it.status == w for it in report.items) for w in ("proved", "cited")}
+    tail = ["", f"items of this function: {count['proved']} machine-proved, {count['cited']} cited"]
+    tail += (
+        ["cited theorems (by these items and by Def.1):", *(f"  - {c}" for c in cited)]
+        if cited
+        else []
+    )
+    return "\n".join(head + rows + tail)
