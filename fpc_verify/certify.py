@@ -127,6 +127,9 @@ class Certificate:
     statement: list[str]
     corrections: list[str]
     repairs: list[dict] = field(default_factory=list)
+    #: issue 11: Proposition 1, 1', 1'', local side by side (fpc_verify.paper.statements);
+    #: None when not evaluated (certify() alone: then the verdict is Proposition 1's)
+    statements: list[dict] | None = None
 
     def condition(self, cid: str) -> Condition | None:
         return next((c for c in self.conditions if c.id == cid), None)
@@ -173,6 +176,7 @@ class Certificate:
             "not_evaluated": list(self.not_evaluated),
             "corrections": list(self.corrections),
             "repairs": list(self.repairs),
+            "statements": None if self.statements is None else list(self.statements),
         }
 
 
@@ -532,6 +536,9 @@ def certify_scenario(
     fr = image.force_range(force_law(scenario.environment))
     cert = certify(scenario, bounds, image=image, force_range=fr, sound=sound)
     cert = _corrections.apply_corrections(cert, scenario, pending.results())
+    from fpc_verify.paper.statements import attach_statements  # issue 11: 1', 1'', local
+
+    attach_statements(cert, scenario)  # the verdict is also certified by a certified 1'/1''
     if repairs and cert.verdict != CERTIFIED:
         cert.repairs = [r.to_dict() for r in propose(scenario, cert, bounds, image, fr)]
     return cert

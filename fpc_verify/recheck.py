@@ -94,6 +94,7 @@ def scenario_data(scenario) -> dict:
             "T": [float(t) for t in scenario.robot.T],
             "n": scenario.robot.n,
             "m": scenario.robot.m,
+            "frame": getattr(scenario, "frame", "world"),  # issue 11: gains per wall axis
         }
     )
 
@@ -330,19 +331,28 @@ def recheck(path: str | Path) -> RecheckReport:
         # a bound that fails its re-check enters the recomputation as unproved
         used[name] = b if ok else {**b, "status": "not refuted", "witness": {}}
     try:
-        fresh = jsonable(
-            certify(
-                scenario,
-                used,
-                sound=doc["sound"],
-                given={"sdp": doc["sdp"], "equilibrium": doc["equilibrium"]},
-            ).to_dict()
+        cert = certify(
+            scenario,
+            used,
+            sound=doc["sound"],
+            given={"sdp": doc["sdp"], "equilibrium": doc["equilibrium"]},
         )
+        if doc.get("statements") is not None:  # issue 11: 1', 1'', local, in given mode
+            from fpc_verify.paper.statements import attach_statements
+
+            checks += attach_statements(cert, scenario, given=doc["statements"])
+        fresh = jsonable(cert.to_dict())
     except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as exc:
         fails.append(f"recomputation failed on the stored data: {type(exc).__name__}: {exc}")
         return RecheckReport(False, checks, fails)
     old = {k: v for k, v in doc.items() if k not in NOT_RECOMPUTED}
     fresh = {k: v for k, v in fresh.items() if k not in NOT_RECOMPUTED}
+    if old.get("statements") is not None:  # obstructions (search output) are not compared
+        from fpc_verify.paper.statements import comparable
+
+        redone = {e.get("id") for e in fresh.get("statements") or []}
+        old["statements"] = comparable(old["statements"], skip_local="local" not in redone)
+        fresh["statements"] = comparable(fresh.get("statements"))
     d = diff(old, fresh)
     fails += d
     if not d:

@@ -4,12 +4,20 @@
 q*" follows (LaSalle, on the sublevel set {V < l*(Q)}) from these computed facts:
 
 1. (41) holds with the frame's M's against a sound u_M over Q (the caller passes u_M's lower
-   bound from the certificate's constants);
-2. det J != 0 on Q (subdivision in ball arithmetic);
+   bound from the certificate's constants). The M-sum is a 2-norm: with the controller in the
+   wall frame the M's bound |u_zj| per wall-frame axis, and ||u_x||_2 = ||R^T u_z||_2 =
+   ||u_z||_2 (R orthogonal), which is what u_M = min_i (T_i - B_gi) / B_Ji bounds through
+   |J_i^T u_x| <= ||J_i||_2 ||u_x||_2;
+2. det J != 0 on Q (subdivision in ball arithmetic, or the certificate's proved detJ_min);
 3. the equilibrium z* of each axis is enclosed (certified sign change of St_j), and q* with
    x(q*) = R^T z* is the only preimage in a small box inside Q (Krawczyk);
 4. V(0) <= V0_hi at the start (ball arithmetic) and l*(Q) >= l_lo (branch and bound over the
    faces of Q), with V0_hi < l_lo.
+
+Every search has a re-verifiable witness: q* is proposed by Newton and *checked* by Krawczyk on
+the box stored in ``witness`` (``evaluate(..., witness=...)`` re-checks that box and searches
+nothing); the level's branch and bound is deterministic. The obstructions (below) are search
+output: they never decide a status, so a recheck may leave them out.
 
 When 4 fails the result says so with both numbers, where on the boundary l* is attained, and the
 other critical points of U(z(q)) in Q whose storage lies below V(0) (:mod:`fpc_verify.search.
@@ -24,7 +32,7 @@ import numpy as np
 import sympy as sp
 from flint import arb, ctx
 
-from fpc_verify.kernel.arb import hi_float, lo_float
+from fpc_verify.kernel.arb import ball, hi_float, lo_float
 from fpc_verify.kernel.status import CITED, NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.paper import level_sets as ls
 
@@ -50,12 +58,17 @@ class EndToEnd:
     level: dict | None = None
     q_star: tuple[tuple[float, float], ...] | None = None
     z_star: tuple[tuple[float, float], ...] | None = None
+    x_star: tuple[tuple[float, float], ...] | None = None
+    lhs_41: float | None = None  # upper end of sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2)
+    u_M_lower: float | None = None
+    witness: dict | None = None  # {"q_center": [...], "q_radius": r}: the Krawczyk box of q*
     obstructions: tuple[dict, ...] = ()
     assumptions: tuple[str, ...] = ASSUMED
     cites: str = LASALLE
     checks: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
+        pairs = lambda v: None if v is None else [list(x) for x in v]  # noqa: E731
         return {
             "statement_id": self.statement_id,
             "status": self.status,
@@ -63,8 +76,12 @@ class EndToEnd:
             "evidence": list(self.evidence),
             "V0_upper": self.V0_upper,
             "level": self.level,
-            "q_star": None if self.q_star is None else [list(v) for v in self.q_star],
-            "z_star": None if self.z_star is None else [list(v) for v in self.z_star],
+            "q_star": pairs(self.q_star),
+            "z_star": pairs(self.z_star),
+            "x_star": pairs(self.x_star),
+            "lhs_41": self.lhs_41,
+            "u_M_lower": self.u_M_lower,
+            "witness": self.witness,
             "obstructions": list(self.obstructions),
             "assumptions": list(self.assumptions),
             "cites": self.cites,
@@ -86,20 +103,85 @@ def _det_nonzero(robot, box) -> tuple[str, str]:
     return status, evidence
 
 
-def _q_star(sc, x_star, q_guess):
-    from fpc_verify.paper.local_stability import locate_q_star
+def check_41(gains, m: int, u_M) -> tuple[str, str, float, float | None]:
+    """(41) in ball arithmetic: sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2) < u_M.
 
-    return locate_q_star(sc, x_star, q_guess)
+    ``u_M`` is a sound lower bound of u_M (float), or ``(lower, upper)`` with ``upper`` a value
+    u_M cannot exceed (the attained end), or None (no sound bound: not decided).
+    Returns (status, evidence, lhs upper end, u_M lower).
+    """
+    lo, hi = (u_M, None) if not isinstance(u_M, tuple | list) else tuple(u_M)
+    lhs = sum(
+        ((ball(gains.M_F[j]) + ball(gains.M_P[j]) + ball(gains.M_D[j]) + ball(gains.M_E[j])) ** 2
+         for j in range(m)),
+        arb(0),
+    ).sqrt()  # fmt: skip
+    lhs_hi = hi_float(lhs)
+    if lo is not None and lhs < arb(lo):
+        return PROVED, f"(41): {lhs_hi:.6g} N < {lo:.6g} N <= u_M (sound)", lhs_hi, lo
+    if lo is None:
+        return NOT_REFUTED, "(41): no sound lower bound of u_M (B_g, B_J not proved)", lhs_hi, lo
+    if hi is not None and lhs > arb(hi):
+        return REFUTED, f"(41): {lo_float(lhs):.6g} N > u_M (u_M <= {hi:.6g} N)", lhs_hi, lo
+    return NOT_REFUTED, f"(41): {lhs_hi:.6g} N, not below u_M >= {lo:.6g} N", lhs_hi, lo
 
 
-def evaluate(sc, frame: str, u_M_lower: float, q_guess=None, obstruction_starts: int = 7):
+def _q_star_search(sc, x_star, guesses):
+    from fpc_verify.paper.local_stability import locate_q_star  # Newton, then Krawczyk
+
+    for guess in guesses:
+        found = locate_q_star(sc, x_star, guess)
+        if found is not None:
+            return found
+    return None
+
+
+def _q_star_given(sc, x_star, witness):
+    """Re-check a stored Krawczyk box of q* (no search)."""
+    from fpc_verify.kernel.krawczyk import krawczyk
+    from fpc_verify.paper.env_range import BoxKinematics
+
+    try:
+        q_t = [float(v) for v in witness["q_center"]]
+        rad = float(witness["q_radius"])
+    except (KeyError, TypeError, ValueError):
+        return None
+    if len(q_t) != sc.robot.n or not rad > 0:
+        return None
+    return (q_t, rad) if krawczyk(BoxKinematics(sc.robot), x_star, q_t, rad) else None
+
+
+def evaluate(
+    sc,
+    frame: str,
+    u_M_lower,
+    q_guess=None,
+    obstruction_starts: int = 7,
+    *,
+    det_J: tuple[str, str] | None = None,
+    witness: dict | None = None,
+    search: bool = True,
+) -> EndToEnd:
     """Check the regional statement of Proposition 1' (``frame="spring"``) or 1''
-    (``frame="wall"``, gains read per wall-frame axis) for scenario ``sc``."""
+    (``frame="wall"``, gains read per wall-frame axis) for scenario ``sc``.
+
+    Parameters
+    ----------
+    u_M_lower
+        A sound lower bound of u_M (41), ``(lower, upper)``, or None (then (41) is undecided).
+    det_J
+        ``(status, evidence)`` of "det J != 0 on W" when already decided (the certificate's
+        proved detJ_min); else it is proved here by subdivision.
+    witness
+        A stored ``{"q_center", "q_radius"}``: q* is then only re-checked by Krawczyk there.
+    search
+        False: no Newton for q* (needs ``witness``) and no search for obstructions.
+    """
     sid = "1''" if frame == "wall" else "1'"
     W = list(sc.workspace)
     statement = (
         f"Proposition {sid}: from q(0) at rest the robot stays in W, no actuator saturates, and "
-        "it converges to the equilibrium q*"
+        "it converges to the equilibrium x*"
     )
     ev, checks = [], {}
     with ctx.workprec(PREC):
@@ -111,39 +193,36 @@ def evaluate(sc, frame: str, u_M_lower: float, q_guess=None, obstruction_starts:
             axes = ls.spring_axes(sc)
             z_box, z_pt = ls.world_maps(sc.robot)
             R = [[arb(1) if i == j else arb(0) for j in range(sc.m)] for i in range(sc.m)]
-        g = sc.gains
-        total = float(
-            np.sqrt(sum((g.M_F[j] + g.M_P[j] + g.M_D[j] + g.M_E[j]) ** 2 for j in range(sc.m)))
-        )
-        ok41 = total < u_M_lower
-        checks["(41)"] = PROVED if ok41 else REFUTED
-        ev.append(
-            f"(41): {total:.6g} N {'<' if ok41 else '>='} {u_M_lower:.6g} N <= u_M"
-            if ok41
-            else f"(41): {total:.6g} N >= {u_M_lower:.6g} N (the lower bound of u_M given)"
-        )
-        st, why = _det_nonzero(sc.robot, W)
+        st41, ev41, lhs_41, u_lo = check_41(sc.gains, sc.m, u_M_lower)
+        checks["(41)"] = st41
+        ev.append(ev41)
+        st, why = det_J if det_J is not None else _det_nonzero(sc.robot, W)
         checks["det J != 0 on W"] = st
         ev.append(f"det J on W: {st}: {why}")
         zs = [ax.root(-50.0, 50.0) for ax in axes]
         if any(z is None for z in zs):
             checks["z*"] = NOT_REFUTED
-            return EndToEnd(sid, NOT_REFUTED, statement, (*ev, "no certified root of St_j"))
+            return EndToEnd(
+                sid, NOT_REFUTED, statement, (*ev, "no certified root of St_j"),
+                lhs_41=lhs_41, u_M_lower=u_lo, checks=checks,
+            )  # fmt: skip
         checks["z*"] = PROVED
         x_star = [sum((R[k][i] * zs[k] for k in range(sc.m)), arb(0)) for i in range(sc.m)]
         centre = [0.5 * (lo + hi) for lo, hi in W]
         guesses = [q_guess] if q_guess is not None else [sc.q0, centre]
-        found, guess = None, guesses[0]
-        for guess in guesses:
-            found = _q_star(sc, x_star, guess)
-            if found is not None:
-                break
+        if witness is not None:
+            found = _q_star_given(sc, x_star, witness)
+        elif search:
+            found = _q_star_search(sc, x_star, guesses)
+        else:
+            found = None
         inside = False
         if found is not None:
             q_t, rad = found
             inside = all(lo < v - rad and v + rad < hi for v, (lo, hi) in zip(q_t, W, strict=True))
-        checks["q* unique in W (Krawczyk)"] = PROVED if inside else NOT_REFUTED
+        checks["q* in W, unique in its box (Krawczyk)"] = PROVED if inside else NOT_REFUTED
         q_star = None if found is None else tuple((v - rad, v + rad) for v in found[0])
+        wit = None if found is None else {"q_center": list(found[0]), "q_radius": found[1]}
         ev.append(
             "q*: Krawczyk box inside W" if inside else "q*: not enclosed inside W by Krawczyk"
         )
@@ -159,18 +238,17 @@ def evaluate(sc, frame: str, u_M_lower: float, q_guess=None, obstruction_starts:
             f"({', '.join(f'{np.rad2deg(v):.4g}' for v in level.where)}) deg on {level.face})"
         )
         obstructions = ()
-        if not below:
+        if not below and search:
             from fpc_verify.paper.equilibrium import _FloatKinematics
             from fpc_verify.search.obstructions import critical_points
 
             Rf = [[float(v.mid()) for v in row] for row in R]
-            qs = [0.5 * (a + b_) for a, b_ in q_star] if q_star else list(guess)
+            qs = [0.5 * (a + b_) for a, b_ in q_star] if q_star else list(guesses[0])
             obs = critical_points(
                 axes, Rf, _FloatKinematics(sc.robot), z_pt, zs, W, qs,
                 starts=obstruction_starts, below=V0,
             )  # fmt: skip
             obstructions = tuple(o.to_dict() for o in obs)
-            ev.append(f"{len(obs)} other critical point(s) of U(z(q)) in W with storage below V(0)")
     good = all(checks[k] == PROVED for k in checks)
     # A failed sufficient condition is no counterexample: the statement is then not proved.
     status = CITED if good else NOT_REFUTED
@@ -183,6 +261,10 @@ def evaluate(sc, frame: str, u_M_lower: float, q_guess=None, obstruction_starts:
         level=level.to_dict(),
         q_star=q_star,
         z_star=tuple(_enc(z) for z in zs),
+        x_star=tuple(_enc(x) for x in x_star),
+        lhs_41=lhs_41,
+        u_M_lower=u_lo,
+        witness=wit,
         obstructions=obstructions,
         checks=checks,
     )
