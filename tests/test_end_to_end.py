@@ -32,9 +32,9 @@ def table4():
 
 
 def test_table4_in_the_wall_frame_is_not_proved_and_says_why(table4):
-    r = evaluate(table4, "wall", 20.8, q_guess=NEAR_Q_STAR)
+    r = evaluate(table4, "wall", (20.8, 20.89), q_guess=NEAR_Q_STAR)
     assert r.status == NOT_REFUTED
-    assert r.checks["(41)"] == REFUTED
+    assert r.checks["(41)"] == REFUTED  # 29.9 N > 20.89 N >= u_M
     assert r.checks["V(0) < l*(W)"] == NOT_REFUTED
     assert r.V0_upper > r.level["lower"]
     assert any("l*(W)" in e and "attained near" in e for e in r.evidence)

@@ -183,16 +183,24 @@ def render(cert) -> str:
         )
     for ne in d["not_evaluated"]:
         L.append(f"  not evaluated: {ne}")
+    by_e2e = [
+        s
+        for s in d.get("statements") or []
+        if s["id"] in ("1'", "1''") and s["verdict"] == CERTIFIED
+    ]
     L += [
         "",
         f"VERDICT: {d['verdict'].upper()}  (Proposition 1: {d['proposition_1']}; "
-        f"section 4 / (41): {d['section_4']})",
+        f"section 4 / (41): {d['section_4']}"
+        + "".join(f"; Proposition {s['id']} end to end: {s['verdict']}" for s in by_e2e)
+        + ")",
     ]
     if d["reasons"]:
         L.append("Why:")
         L += [f"  - {r}" for r in d["reasons"]]
     L.append("What is certified:")
     L += [f"  {s}" for s in d["statement"]]
+    L += render_statements(d.get("statements"))
     L.append("Corrections to the paper used (* above):")
     L += [f"  - {c}" for c in d["corrections"]]
     if d["verdict"] != CERTIFIED:
@@ -217,3 +225,32 @@ def render(cert) -> str:
                 + ")."
             )
     return shorten_paths("\n".join(L))  # --json keeps the full paths
+
+
+def _num(v) -> str:
+    if isinstance(v, list):
+        return f"[{v[0]:.6g}, {v[1]:.6g}]"
+    return "-" if v is None else f"{v:.6g}"
+
+
+def render_statements(statements) -> list[str]:
+    """The statements side by side (issue 11): verdict and status first, then each one's text,
+    key numbers, reasons, evidence and assumptions (Proposition 1's are printed above)."""
+    if not statements:
+        return []
+    L = ["Statements (the paper's Proposition 1 beside the repaired ones; issue 11):"]
+    for s in statements:
+        L.append(f"  {s['id']:<6}{s['verdict'].upper():<15}({s['status']})  {s['title']}")
+    for s in statements:
+        if s["id"] == "1":
+            continue
+        L.append(f"  {s['id']}: {s['statement']}")
+        if s["numbers"]:
+            L.append("    numbers: " + "; ".join(f"{k} {_num(v)}" for k, v in s["numbers"].items()))
+        for label, key in (
+            ("why", "reasons"),
+            ("evidence", "evidence"),
+            ("assumed", "assumptions"),
+        ):
+            L += [f"    {label}: {t}" for t in s[key]]
+    return L

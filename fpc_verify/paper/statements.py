@@ -175,8 +175,9 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
         reasons = []
     else:
         text = f"Proposition {sid} does NOT certify these gains end to end from q(0)"
-        reasons = pre + [e for k, e in _failed(r)]
-        if r.level and r.V0_upper is not None and not r.V0_upper < r.level["lower"]:
+        level_fails = r.checks.get("V(0) < l*(W)", PROVED) != PROVED and r.level is not None
+        reasons = pre + [e for k, e in _failed(r) if not (level_fails and k.startswith("V(0)"))]
+        if level_fails:
             reasons += _level_reasons(r)
     ent = entry(
         sid,
