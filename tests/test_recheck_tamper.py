@@ -283,3 +283,91 @@ def test_edited_robot_file_is_rejected(honest, tmp_path):
     finally:
         robot.write_text(text)
     assert recheck(path).ok
+
+
+# ------------------------------------------------- the statements of issue 11 (end-to-end 1'')
+
+
+@pytest.fixture(scope="module")
+def wall_honest(tmp_path_factory):
+    """An honest certificate of robots/scara_wall.toml, certified end to end by 1''."""
+    from fpc_verify.paper.statements import attach_statements
+
+    d = tmp_path_factory.mktemp("tamper_wall")
+    for name in ("scara_wall.toml", "scara.toml"):
+        shutil.copy(SPRING.parent / name, d / name)
+    sc, cert, *_ = run(d / "scara_wall.toml")
+    attach_statements(cert, sc)
+    assert cert.verdict == CERTIFIED and cert.prop1 == "not applicable"
+    doc = document(cert, sc)
+    path = d / "cert.json"
+    save(doc, path)
+    rep = recheck(path)
+    assert rep.ok, rep.failures
+    assert any("obstructions are search output, not compared" in c for c in rep.checks)
+    return d, path, doc
+
+
+def _e2e(doc):
+    return next(s for s in doc["statements"] if s["id"] == "1''")
+
+
+def _V0_lowered(doc):
+    e = _e2e(doc)
+    e["numbers"]["V0_upper"] = 0.01
+
+
+def _level_raised(doc):
+    e = _e2e(doc)
+    e["level"]["lower"] += 1.0
+    e["numbers"]["l_star"][0] += 1.0
+
+
+def _q_box_moved(doc):
+    """A careful forger moves the Krawczyk box of q* and every number printed from it."""
+    e = _e2e(doc)
+    e["witness"]["q_center"][0] += 0.01
+    e["numbers"]["q_star1"] = [v + 0.01 for v in e["numbers"]["q_star1"]]
+
+
+def _prop1_certified(doc):
+    doc["statements"][0]["verdict"] = "certified"
+
+
+def _statements_dropped(doc):
+    doc["statements"] = None
+
+
+def _e2e_status(doc):
+    _e2e(doc)["status"] = "proved"
+
+
+WALL_TAMPER = {
+    "V0_upper": (_V0_lowered, "statements[1''].numbers.V0_upper"),
+    "level": (_level_raised, "statements[1''].level.lower"),
+    "q_star_box": (_q_box_moved, "statements[1''].checks"),
+    "status": (_e2e_status, "statements[1''].status"),
+    "prop1_flipped": (_prop1_certified, "statements[1].verdict"),
+    "frame": (_set("scenario_data/frame", "world"), "scenario_data.frame"),
+    "dropped": (_statements_dropped, "verdict"),  # then the verdict is Proposition 1's
+}
+
+
+@pytest.mark.parametrize("case", sorted(WALL_TAMPER))
+def test_tampered_statement_is_rejected(wall_honest, tmp_path, case):
+    _, _, doc = wall_honest
+    change, prefix = WALL_TAMPER[case]
+    forged = copy.deepcopy(doc)
+    change(forged)
+    assert forged != doc
+    _rejected(_write(tmp_path, forged), prefix)
+
+
+def test_obstructions_are_search_output_and_not_compared(wall_honest, tmp_path):
+    """recheck does not search again; an obstruction in the file decides nothing (the verdict is
+    recomputed without it), so it is left out of the comparison, as the report says."""
+    _, _, doc = wall_honest
+    forged = copy.deepcopy(doc)
+    _e2e(forged)["obstructions"] = [{"q_rad": [1.0, -1.0], "kind": "singular"}]
+    rep = recheck(_write(tmp_path, forged))
+    assert rep.ok, rep.failures
