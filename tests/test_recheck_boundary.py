@@ -31,8 +31,10 @@ UNTRUSTED = ("fpc_verify.search", "fpc_verify.sim", "fpc_verify.report", "fpc_ve
 #: cut down (the saturation checker and the model loaders are the largest parts). The input
 #: limits of issue 14, the serial-chain model of issue 12 and the corrections table brought it
 #: from 7,609 to about 9,234 lines when they were merged.
+#: The statements of issue 11 (paper/statements.py 426, end_to_end.py 270, level_sets.py 367
+#: lines, and 24 lines of hooks in certify.py and recheck.py) added 1,090.
 TARGET = 4000
-BUDGET = 9300
+BUDGET = 10390
 
 BLOCKER = """
 import importlib.abc, sys
@@ -123,6 +125,9 @@ def certificate(tmp_path_factory):
     for name in ("scara_spring.toml", "scara.toml"):
         shutil.copy(SPRING.parent / name, d / name)
     sc, cert, *_ = run(d / "scara_spring.toml")
+    from fpc_verify.paper.statements import attach_statements
+
+    attach_statements(cert, sc)  # so that recheck also re-verifies the statements (issue 11)
     path = d / "cert.json"
     save(document(cert, sc), path)
     return path
