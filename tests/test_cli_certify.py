@@ -32,8 +32,18 @@ def test_certified_scenario_exits_0_with_the_json_keys(capsys):
     assert d["repairs"] == []
 
 
-def test_not_certified_exits_1_with_repairs(capsys):
+def test_proposition_1_prime_certifies_what_25_refutes(capsys):
+    """Table 4's damping on the spring: (25) fails, Proposition 1' needs no (25) (issue 11)."""
     code, d = _json(capsys, [str(DATA / "cert_spring_table4_damping.toml")])
+    assert code == 0 and d["verdict"] == "certified"
+    assert d["proposition_1"] == "not certified"
+    e = next(s for s in d["statements"] if s["id"] == "1'")
+    assert e["verdict"] == "certified" and "from q(0) at rest" in e["statement"]
+
+
+def test_not_certified_exits_1_with_repairs(capsys):
+    table4 = str(DATA / "cert_spring_table4_damping.toml")
+    code, d = _json(capsys, [table4, "--set", "gains.M_E=[14,14]"])  # (41) fails: 1' too
     assert code == 1 and d["verdict"] == "not certified"
     assert d["repairs"] and all(r["verdict"] == "certified" for r in d["repairs"])
 
