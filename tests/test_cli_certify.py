@@ -50,7 +50,8 @@ def test_not_certified_exits_1_with_repairs(capsys):
 
 def test_set_override_changes_the_verdict(capsys):
     code, d = _json(capsys, [str(SPRING), "--set", "gains.K_D=[70,70]"])
-    assert code == 1
+    assert d["proposition_1"] == "not certified"
+    assert code == 0 and d["verdict"] == "certified"  # by Proposition 1', which needs no (25)
     assert next(c for c in d["conditions"] if c["id"] == "(25)")["status"] == "refuted"
 
 

@@ -1,6 +1,8 @@
-"""``certify-gains SCENARIO`` (= ``fpc-verify certify``): do Proposition 1 and (41) cover the gains?
+"""``certify-gains SCENARIO`` (= ``fpc-verify certify``): do Proposition 1 and (41) cover the gains,
+or, end to end from the scenario's start, Proposition 1' (spring) or 1'' (wall-frame plane)?
 
-Exit status: 0 certified, 1 not certified or not applicable, 2 bad input.
+Exit status: 0 certified (by Proposition 1 with (41), or by 1'/1''), 1 not certified or not
+applicable, 2 bad input.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ from fpc_verify.report import command_line, report_path, write_report
 NAME = "certify"
 HELP = (
     "certify a gain set: Proposition 1 (stability) and (41) (no torque saturation) on the "
-    "scenario's workspace, with sound bounds"
+    "scenario's workspace, with sound bounds; and end to end from q(0) by Proposition 1' "
+    "(spring) or 1'' (plane, wall-frame controller)"
 )
 
 
