@@ -244,10 +244,11 @@ def evaluate(
 
             Rf = [[float(v.mid()) for v in row] for row in R]
             qs = [0.5 * (a + b_) for a, b_ in q_star] if q_star else list(guesses[0])
+            # a grid of starts: 6 x 6 for two joints, 3^3 for three, 2^n beyond
+            starts = min(obstruction_starts, max(2, round(32 ** (1 / len(W)))))
             obs = critical_points(
-                axes, Rf, _FloatKinematics(sc.robot), z_pt, zs, W, qs,
-                starts=obstruction_starts, below=V0,
-            )  # fmt: skip
+                axes, Rf, _FloatKinematics(sc.robot), z_pt, zs, W, qs, starts=starts, below=V0
+            )
             obstructions = tuple(o.to_dict() for o in obs)
     good = all(checks[k] == PROVED for k in checks)
     # A failed sufficient condition is no counterexample: the statement is then not proved.
