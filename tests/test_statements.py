@@ -187,3 +187,16 @@ def test_without_a_sound_u_M_41_is_undecided(wall):
     )
     assert st.sound_u_M(broken) is None
     assert st.sound_u_M(cert) == (cert.quantities["u_M"]["lower"], cert.quantities["u_M"]["upper"])
+
+
+def test_a_failing_evaluation_is_an_error_never_a_verdict(wall, monkeypatch):
+    sc, cert, bounds, _ = wall
+
+    def broken(*a, **k):
+        raise FloatingPointError("enclosure lost")
+
+    monkeypatch.setattr("fpc_verify.paper.end_to_end.evaluate", broken)
+    fresh = _attach(sc, certify(sc, bounds))
+    e = _by(fresh)["1''"]
+    assert e["status"] == ERROR and "enclosure lost" in e["reasons"][0]
+    assert fresh.verdict == NOT_APPLICABLE

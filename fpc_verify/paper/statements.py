@@ -32,6 +32,7 @@ from __future__ import annotations
 import inspect
 import math
 
+from fpc_verify.errors import InputError
 from fpc_verify.kernel.status import CITED, ERROR, NOT_REFUTED, PROVED
 
 CERTIFIED, NOT_CERTIFIED = "certified", "not certified"
@@ -123,7 +124,7 @@ def hypotheses(scenario, cert) -> list[str]:
     for cid in ("SAT.F", "SAT.P", "SAT.D"):
         c = cert.condition(cid)
         if c is None or c.status != PROVED:
-            out.append(f"{cid} {'missing' if c is None else c.status}: {c and c.evidence}")
+            out.append(f"{cid} missing" if c is None else f"{cid} {c.status}: {c.evidence}")
     kinds = {t: g.saturation[t] for t in ("F", "P", "E")}
     other = {t: k for t, k in kinds.items() if k not in ("sigma_s", "sigma_h")}
     if other:
@@ -368,10 +369,15 @@ def evaluate_statements(scenario, cert, given: list | None = None) -> list[dict]
     gv = (lambda sid: stored.get(sid, {})) if given is not None else (lambda sid: None)  # noqa: E731
     out = [paper_entry(cert)]
     env = scenario.environment
-    if env.kind == "spring":
-        out.append(end_to_end_entry(scenario, cert, gv("1'")))
-    elif getattr(scenario, "frame", "world") == "wall":
-        out.append(end_to_end_entry(scenario, cert, gv("1''")))
+    if env.kind == "spring" or getattr(scenario, "frame", "world") == "wall":
+        sid = "1'" if env.kind == "spring" else "1''"
+        try:
+            out.append(end_to_end_entry(scenario, cert, gv(sid)))
+        except InputError:
+            raise
+        except Exception as exc:  # the check failed: an error, never a verdict
+            msg = f"{type(exc).__name__}: {exc}"[:300]
+            out.append(entry(sid, NOT_CERTIFIED, ERROR, TITLES[sid], [f"evaluation failed: {msg}"]))
     else:
         out.append(not_covered_entry(scenario))
         loc = local_entry(scenario, cert, gv("local"))
