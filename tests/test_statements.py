@@ -179,6 +179,15 @@ def test_spring_gets_proposition_1_prime():
     assert any("bilateral" in a for a in e["assumptions"])
 
 
+def test_spring_without_A3_is_not_covered_by_the_steps_of_1_prime():
+    sc, _, bounds, *_ = run(SPRING)
+    _, cert = _recert(sc, bounds, L_E=(1.0, 1.0))  # s_E(f_e) != f_e on W
+    assert cert.condition("A3").status != PROVED
+    e = _by(cert)["1'"]
+    assert e["verdict"] == "not certified"
+    assert any(r.startswith("A3") and "along (14)" in r for r in e["reasons"])
+
+
 def test_without_a_sound_u_M_41_is_undecided(wall):
     _, cert, _, _ = wall
     broken = dataclasses.replace(

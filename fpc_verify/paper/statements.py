@@ -125,6 +125,14 @@ def hypotheses(scenario, cert) -> list[str]:
         c = cert.condition(cid)
         if c is None or c.status != PROVED:
             out.append(f"{cid} missing" if c is None else f"{cid} {c.status}: {c.evidence}")
+    a3 = cert.condition("A3")
+    if env.kind == "spring" and (a3 is None or a3.status != PROVED):
+        # the steps of 1' (P1p.*) hold along (14), i.e. with s_E(f_e) = f_e on W; only the
+        # steps of 1'' cover psi = s_E beyond its linear zone
+        out.append(
+            "A3 " + ("missing" if a3 is None else f"{a3.status}: {a3.evidence}")
+            + " (Proposition 1' is proved along (14), which needs s_E(f_e) = f_e on W)"
+        )  # fmt: skip
     kinds = {t: g.saturation[t] for t in ("F", "P", "E")}
     other = {t: k for t, k in kinds.items() if k not in ("sigma_s", "sigma_h")}
     if other:
