@@ -119,6 +119,9 @@ def certify_scenario(
     fr = image.force_range(force_law(scenario.environment))
     cert = certify(scenario, bounds, image=image, force_range=fr, sound=sound)
     cert = _corrections.apply_corrections(cert, scenario, pending.results())
+    from fpc_verify.paper.statements import attach_statements  # issue 11: 1', 1'', local
+
+    attach_statements(cert, scenario)  # the verdict is also certified by a certified 1'/1''
     if repairs and cert.verdict != CERTIFIED:
         cert.repairs = [r.to_dict() for r in propose(scenario, cert, bounds, image, fr)]
     return cert

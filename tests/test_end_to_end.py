@@ -32,9 +32,9 @@ def table4():
 
 
 def test_table4_in_the_wall_frame_is_not_proved_and_says_why(table4):
-    r = evaluate(table4, "wall", 20.8, q_guess=NEAR_Q_STAR)
+    r = evaluate(table4, "wall", (20.8, 20.89), q_guess=NEAR_Q_STAR)
     assert r.status == NOT_REFUTED
-    assert r.checks["(41)"] == REFUTED
+    assert r.checks["(41)"] == REFUTED  # 29.9 N > 20.89 N >= u_M
     assert r.checks["V(0) < l*(W)"] == NOT_REFUTED
     assert r.V0_upper > r.level["lower"]
     assert any("l*(W)" in e and "attained near" in e for e in r.evidence)
@@ -65,3 +65,21 @@ def test_spring_scenario_end_to_end():
     r = evaluate(sc, "spring", 20.0)
     assert r.status == CITED, r.evidence
     assert r.statement_id == "1'"
+
+
+def test_storage_for_plots_is_the_certificate_V():
+    """storage(sc)(q, theta) is V's potential part: V0 at the start, 0 at q*, >= 0 in W, and
+    W(theta) > 0 off theta = 0 (what simulate plots as V(t) beside l*)."""
+    from fpc_verify.paper.end_to_end import storage
+
+    sc = load_scenario(ROBOTS / "scara_wall.toml")
+    r = evaluate(sc, "wall", 20.0)
+    f = storage(sc)
+    assert f(sc.q0, [0.0, 0.0]) <= r.V0_upper <= f(sc.q0, [0.0, 0.0]) + 1e-12
+    q_star = [0.5 * (a + b) for a, b in r.q_star]
+    assert abs(f(q_star, [0.0, 0.0])) < 1e-5
+    assert f(sc.q0, [0.01, -0.02]) > f(sc.q0, [0.0, 0.0])
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        q = [rng.uniform(a, b) for a, b in sc.workspace]
+        assert f(q, [0.0, 0.0]) >= -1e-9

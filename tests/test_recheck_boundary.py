@@ -36,9 +36,11 @@ UNTRUSTED = ("fpc_verify.search", "fpc_verify.sim", "fpc_verify.report", "fpc_ve
 #: model/saturation.py and the corrections logic not loaded) brought the SCARA spring recheck
 #: from 8,956 to 7,051 physical lines (about 4,950 code-only); what is left is executed by the
 #: re-derivation itself (scenario and robot loaders, expression parser, symbolic model, the
-#: kernel's witness re-checks, conditions). TARGET is not reached: BUDGET stops growth.
+#: kernel's witness re-checks, conditions). The statements of issue 11 (paper/statements.py,
+#: end_to_end.py, level_sets.py and the hooks) add about 1,100. TARGET is not reached: BUDGET
+#: stops growth.
 TARGET = 4000
-BUDGET = 7150
+BUDGET = 8250
 
 BLOCKER = """
 import importlib.abc, sys
@@ -143,6 +145,9 @@ def certificate(tmp_path_factory):
     for name in ("scara_spring.toml", "scara.toml"):
         shutil.copy(SPRING.parent / name, d / name)
     sc, cert, *_ = run(d / "scara_spring.toml")
+    from fpc_verify.paper.statements import attach_statements
+
+    attach_statements(cert, sc)  # so that recheck also re-verifies the statements (issue 11)
     path = d / "cert.json"
     save(document(cert, sc), path)
     return path

@@ -84,6 +84,9 @@ class Certificate:
     statement: list[str]
     corrections: list[str]
     repairs: list[dict] = field(default_factory=list)
+    #: issue 11: Proposition 1, 1', 1'', local side by side (fpc_verify.paper.statements);
+    #: None when not evaluated (certify() alone: then the verdict is Proposition 1's)
+    statements: list[dict] | None = None
 
     def condition(self, cid: str) -> Condition | None:
         return next((c for c in self.conditions if c.id == cid), None)
@@ -130,6 +133,7 @@ class Certificate:
             "not_evaluated": list(self.not_evaluated),
             "corrections": list(self.corrections),
             "repairs": list(self.repairs),
+            "statements": None if self.statements is None else list(self.statements),
         }
 
 
