@@ -31,10 +31,11 @@ UNTRUSTED = ("fpc_verify.search", "fpc_verify.sim", "fpc_verify.report", "fpc_ve
 #: cut down (the saturation checker and the model loaders are the largest parts). The input
 #: limits of issue 14, the serial-chain model of issue 12 and the corrections table brought it
 #: from 7,609 to about 9,234 lines when they were merged.
-#: The statements of issue 11 (paper/statements.py 426, end_to_end.py 270, level_sets.py 367
-#: lines, and 24 lines of hooks in certify.py and recheck.py) added 1,090.
+#: The statements of issue 11 (paper/statements.py 440, end_to_end.py 307, level_sets.py 367
+#: lines, and 17 net lines of hooks in certify.py and recheck.py) added 1,131 lines to a base
+#: that already loaded 9,310 (10 over the 9,300 above) when they were added.
 TARGET = 4000
-BUDGET = 10390
+BUDGET = 10441
 
 BLOCKER = """
 import importlib.abc, sys
