@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from fpc_verify.certify import CERTIFIED, NOT_APPLICABLE, certify
 from fpc_verify.errors import InputError
@@ -66,9 +66,16 @@ class Repair:
     prop1: str
     sec4: str
     size: float
+    #: end-to-end repairs (:mod:`.repairs_e2e`): the re-certification's evidence and numbers,
+    #: and the changed box as a ``--workspace`` string (the overrides already set it)
+    evidence: tuple[str, ...] = ()
+    numbers: dict = field(default_factory=dict)
+    workspace: str | None = None
 
     def to_dict(self) -> dict:
-        return dict(self.__dict__)
+        d = dict(self.__dict__)
+        d["evidence"] = list(self.evidence)
+        return d
 
 
 def _sound_fm(cert) -> float | None:
@@ -205,10 +212,31 @@ def _overrides(ch: dict) -> list[str]:
     return out
 
 
-def propose(scenario, cert, bounds, image=None, force_range=None, limit: int = 8) -> list[Repair]:
-    """Proposals that certify (target: overall, or (41) when Proposition 1 is not applicable)."""
+def propose(
+    scenario,
+    cert,
+    bounds,
+    image=None,
+    force_range=None,
+    limit: int = 8,
+    end_to_end: bool = True,
+    time_budget: float = 50.0,
+) -> list[Repair]:
+    """Proposals that certify: Proposition 1 and (41) ("overall"), or (41) alone when
+    Proposition 1 is not applicable; then, for a plane or a spring, the end-to-end repairs of
+    :func:`fpc_verify.search.repairs_e2e.propose_end_to_end` (target ``"end-to-end 1''"`` or
+    ``"end-to-end 1'"``), each re-certified end-to-end, within ``time_budget`` seconds."""
+    e2e = []
+    if end_to_end:
+        from fpc_verify.search.repairs_e2e import propose_end_to_end
+
+        e2e = propose_end_to_end(scenario, cert, bounds, time_budget=time_budget)
     if cert.verdict == CERTIFIED:
-        return []
+        return e2e
+    return _propose_prop1(scenario, cert, bounds, image, force_range, limit) + e2e
+
+
+def _propose_prop1(scenario, cert, bounds, image, force_range, limit: int) -> list[Repair]:
     g = scenario.gains
     target = "(41)" if cert.prop1 == NOT_APPLICABLE else "overall"
     groups = []

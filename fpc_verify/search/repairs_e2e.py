@@ -1,0 +1,468 @@
+"""Repairs that reach a yes: changes after which the end-to-end statement is certified.
+
+The end-to-end statements (:mod:`fpc_verify.paper.end_to_end`: Proposition 1'' for a plane
+with the controller in the wall frame, 1' for a spring) conclude from the scenario's own start
+when (41) holds with a sound u_M over the box W, det J != 0 on W, q* is the only preimage of the
+equilibrium in W, and V(0) < l*(W) = min over the boundary of W of U - U*. The changes tried,
+smallest first:
+
+* the wall frame instead of the world frame (``--set controller.frame="wall"``): world-frame
+  gains on a plane have a curl in their stiffness field, so no statement of this family covers
+  them (:mod:`fpc_verify.paper.local_stability` says what holds locally);
+* the idle tangential terms: on a frictionless wall the tangential force is zero, so with a
+  tangential force target f_dt = 0 the terms sigma_Ft and s_Et are constant zero and M_Ft, M_Et
+  only spend the budget of (41); they are set small;
+* a stiffer tangential axis (K_Pt, M_Pt): U grows faster along the wall, where the boundary of
+  W is closest to x* in storage while V(0) is mostly stored along the normal;
+* a common scale of the other M's (and L's with them) so that (41) holds against u_M;
+* a larger W inside the nonsingular set: the face where l*(W) is attained is pushed outward
+  while the kernel still proves det J != 0 on the box (``prove_nonzero``).
+
+The search is untrusted and fast: it uses the ball-arithmetic V(0) and l*(W) bounds of
+:mod:`fpc_verify.paper.level_sets` on candidate gains. A candidate is only returned after the
+full re-certification: the scenario re-read with the repair's ``--set`` options (exactly what the
+user will run), the workspace constants proved again on a changed box, the sound u_M lower bound
+from :func:`fpc_verify.certify.certify`, and :func:`fpc_verify.paper.end_to_end.evaluate` giving
+``cited`` with every check ``proved``.
+"""
+
+from __future__ import annotations
+
+import copy
+import heapq
+import itertools
+import math
+import time
+from dataclasses import dataclass, replace
+
+from flint import arb, ctx
+
+from fpc_verify.errors import InputError
+from fpc_verify.kernel.status import CITED, PROVED
+
+PREC = 128
+#: the idle tangential M_Ft, M_Et as a fraction of the sound u_M lower bound
+IDLE_FRACTION = 0.005
+#: tangential ladders: factors of K_Pt and of M_Pt (L_Pt with it), tried smallest change first
+K_PT_FACTORS = (1.0, 2.0, 4.0, 10.0)
+M_PT_FACTORS = (1.0, 1.5, 2.0, 3.2)
+#: growth of W: step (deg for revolute joints, fraction of the width for prismatic ones)
+STEP_DEG = 5.0
+MAX_GROWTH = 40
+SAFETY = 1e-3
+
+
+def statement_frame(sc) -> str | None:
+    """The end-to-end statement that can apply: "wall" (1'', plane, m = 2), "spring" (1')."""
+    env = sc.environment
+    if env.kind == "plane" and sc.m == 2:
+        return "wall"
+    if env.kind == "spring":
+        return "spring"
+    return None
+
+
+class Storage:
+    """U - U* of one candidate (read in ``frame``), its roots z* and the bound V0 >= V(0).
+
+    :meth:`decide` answers "is l*(box) > V0?" by branch and bound over the faces with early
+    stops both ways: every leaf's ball lower bound above V0 (yes), or an evaluated boundary point
+    whose ball upper bound is below V0 (no, with the face and the point). Untrusted use only:
+    the repair's verdict is :func:`fpc_verify.paper.end_to_end.evaluate`'s.
+    """
+
+    def __init__(self, sc, frame: str):
+        from fpc_verify.paper import level_sets as ls
+
+        with ctx.workprec(PREC):
+            if frame == "wall":
+                self.axes = ls.wall_axes(sc)
+                self.z_box, self.z_pt = ls.wall_maps(sc.robot, sc.environment.normal)
+            else:
+                self.axes = ls.spring_axes(sc)
+                self.z_box, self.z_pt = ls.world_maps(sc.robot)
+            self.zs = [ax.root(-50.0, 50.0) for ax in self.axes]
+            ok = all(z is not None for z in self.zs)
+            self.V0 = ls.storage_upper_bound(self.axes, self.z_pt, self.zs, sc.q0, arb(0)) if ok else None
+
+    def decide(self, box, budget: int = 3000) -> tuple[bool | None, str, tuple[float, ...]]:
+        from fpc_verify.kernel.arb import hi_float, lo_float
+        from fpc_verify.paper.level_sets import _u_range, u_minus_ustar
+
+        if self.V0 is None:
+            return None, "", ()
+        n = len(box)
+        heap, count = [], 0
+        with ctx.workprec(PREC):
+            for i in range(n):
+                for side, v in (("lower", box[i][0]), ("upper", box[i][1])):
+                    face = [tuple(b) for b in box]
+                    face[i] = (v, v)
+                    lb = lo_float(_u_range(self.axes, self.z_box, self.zs, face))
+                    heapq.heappush(heap, (lb, count, face, f"q{i + 1} = {side} bound"))
+                    count += 1
+            while heap:
+                lb, _, face, name = heapq.heappop(heap)
+                if lb > self.V0:
+                    return True, "", ()
+                mid = [0.5 * (a + b) for a, b in face]
+                if hi_float(u_minus_ustar(self.axes, self.z_pt, self.zs, mid)) < self.V0:
+                    return False, name, tuple(mid)
+                if count >= budget:
+                    return None, name, tuple(mid)
+                k = max(range(n), key=lambda j: face[j][1] - face[j][0])
+                a, b = face[k]
+                for part in ((a, 0.5 * (a + b)), (0.5 * (a + b), b)):
+                    sub = list(face)
+                    sub[k] = part
+                    slb = lo_float(_u_range(self.axes, self.z_box, self.zs, sub))
+                    heapq.heappush(heap, (slb, count, sub, name))
+                    count += 1
+        return True, "", ()
+
+
+def lhs_41(g) -> float:
+    """sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2), the left side of (41) (either frame)."""
+    return math.sqrt(sum((g.M_F[j] + g.M_P[j] + g.M_D[j] + g.M_E[j]) ** 2 for j in range(len(g.M_P))))
+
+
+# -- gain changes -------------------------------------------------------------------------------
+
+
+def _set_term(g, ch: dict, term: str, j: int, M_new: float) -> None:
+    """M_term[j] = M_new in ``ch`` (L with it, keeping L / M)."""
+    M = list(ch.get(f"M_{term}", getattr(g, f"M_{term}")))
+    L0 = getattr(g, f"L_{term}")
+    L = None if L0 is None else list(ch.get(f"L_{term}", L0))
+    old = getattr(g, f"M_{term}")[j]
+    M[j] = M_new
+    ch[f"M_{term}"] = M
+    if L is not None:
+        L[j] = float(f"{M_new * (L0[j] / old):.12g}")
+        ch[f"L_{term}"] = L
+
+
+def tangential_idle(sc) -> bool:
+    """True when the tangential force target is zero (to 1e-9 relative): sigma_Ft, s_Et idle."""
+    n1, n2 = sc.environment.normal
+    fd = sc.targets.f_d_eq1
+    f_t = -n2 * fd[0] + n1 * fd[1]
+    return abs(f_t) <= 1e-9 * max(1.0, math.hypot(*fd))
+
+
+def fit_41(g, ch: dict, fixed: set[tuple[str, int]], u_M: float) -> dict | None:
+    """Scale every M not in ``fixed`` by the largest common c <= 1 with (41) strict, or None."""
+    from fpc_verify.search.repairs import round_down
+
+    cur = replace(g, **{k: tuple(v) for k, v in ch.items()})
+    m = len(g.M_P)
+    free = [sum(getattr(cur, f"M_{t}")[j] for t in "PFDE" if (t, j) not in fixed) for j in range(m)]
+    held = [sum(getattr(cur, f"M_{t}")[j] for t in "PFDE" if (t, j) in fixed) for j in range(m)]
+    if lhs_41(cur) < u_M * (1 - SAFETY):
+        return ch
+    a = sum(s * s for s in free)
+    b = 2 * sum(s * f for s, f in zip(free, held, strict=True))
+    c0 = sum(f * f for f in held) - (u_M * (1 - SAFETY)) ** 2
+    if c0 >= 0 or a == 0:
+        return None
+    c = (-b + math.sqrt(b * b - 4 * a * c0)) / (2 * a)
+    out = dict(ch)
+    for t in "PFDE":
+        for j in range(m):
+            if (t, j) not in fixed:
+                _set_term(cur, out, t, j, round_down(c * getattr(cur, f"M_{t}")[j], 3))
+    return out
+
+
+def gain_candidates(sc, u_M: float):
+    """(title, changes) of the gain families, smallest first (untrusted; checked later)."""
+    from fpc_verify.search.repairs import _size, round_down
+
+    g = sc.gains
+    frame = statement_frame(sc)
+    idle = frame == "wall" and tangential_idle(sc)
+    out = []
+    for kf, mf in itertools.product(K_PT_FACTORS if frame == "wall" else (1.0,), M_PT_FACTORS):
+        if frame != "wall" and mf != 1.0:
+            continue
+        ch, fixed, parts = {}, set(), []
+        if idle:
+            small = round_down(IDLE_FRACTION * u_M, 2)
+            for t in "FE":
+                if getattr(g, f"M_{t}")[0] > small:
+                    _set_term(g, ch, t, 0, small)
+                fixed.add((t, 0))
+            parts.append(f"idle tangential M_Ft, M_Et = {small:g} (f_dt = 0, frictionless wall)")
+        if kf != 1.0:
+            ch["K_P"] = [float(f"{g.K_P[0] * kf:.6g}"), g.K_P[1]]
+        if mf != 1.0:
+            _set_term(g, ch, "P", 0, float(f"{g.M_P[0] * mf:.4g}"))
+        if kf != 1.0 or mf != 1.0:
+            fixed.add(("P", 0))
+            parts.append(f"tangential K_Pt x{kf:g}, M_Pt x{mf:g}")
+        fitted = fit_41(g, ch, fixed, u_M)
+        if fitted is None:
+            continue
+        if fitted is not ch and fitted != ch:
+            parts.append("common scale of the other M's for (41)")
+        out.append((" + ".join(parts), fitted, _size(g, fitted)))
+    out.sort(key=lambda t: t[2])
+    return [(t, c) for t, c, _ in out]
+
+
+# -- a larger W inside the nonsingular set -------------------------------------------------------
+
+
+class Nonsingular:
+    """det J != 0 on a box, proved by the kernel's subdivision (``robot_checks.prove_nonzero``)."""
+
+    def __init__(self, robot):
+        import sympy as sp
+
+        from fpc_verify.model.symbolic import JointModel, TaskModel
+
+        sub = robot.substituted()
+        self.q = list(sub.q)
+        self.det = sp.expand(TaskModel(JointModel(sub)).detJ)
+
+    def __call__(self, box) -> bool:
+        from fpc_verify.paper.robot_checks import prove_nonzero
+
+        status, _, _ = prove_nonzero(self.det, self.q, list(box), budget=3000)
+        return status == PROVED
+
+
+def _step(robot, box, i: int) -> float:
+    if robot.types[i] == "revolute":
+        return math.radians(STEP_DEG)
+    return 0.1 * (box[i][1] - box[i][0])
+
+
+def _cap(robot, i: int) -> tuple[float, float]:
+    return (-math.pi, math.pi) if robot.types[i] == "revolute" else (-math.inf, math.inf)
+
+
+def grow(sc, frame: str, box, nonsingular, deadline: float):
+    """Push the face where V(0) >= U - U* on the boundary outward (det J != 0 kept, proved by
+    the kernel) until l*(W) > V(0); the box, or None (a face that cannot move, or out of time)."""
+    box = [tuple(b) for b in box]
+    robot = sc.robot
+    st = Storage(sc, frame)
+    for _ in range(MAX_GROWTH):
+        if time.monotonic() > deadline:
+            return None
+        ok, face, _ = st.decide(box)
+        if ok:
+            return box
+        if ok is None and not face:
+            return None
+        i = int(face.split()[0][1:]) - 1
+        side = 0 if "lower" in face else 1
+        lo_cap, hi_cap = _cap(robot, i)
+        moved = False
+        for frac in (1.0, 0.5, 0.25):
+            d = frac * _step(robot, box, i)
+            new = list(box)
+            a, b = box[i]
+            new[i] = (max(lo_cap, a - d), b) if side == 0 else (a, min(hi_cap, b + d))
+            if new[i] == box[i]:
+                break
+            if nonsingular(new):
+                box, moved = new, True
+                break
+        if not moved:
+            return None
+    return None
+
+
+def box_overrides(sc, box) -> list[str]:
+    """``--set workspace...`` options for ``box`` (degrees for revolute joints, metres else)."""
+    names = [s.name for s in sc.robot.q]
+    units = ["deg" if t == "revolute" else "m" for t in sc.robot.types]
+    out = [f"workspace.unit={units[0]}" if len(set(units)) == 1 else
+           "workspace.unit=[" + ",".join(f'"{u}"' for u in units) + "]"]
+    for name, u, (a, b) in zip(names, units, box, strict=True):
+        f = math.degrees if u == "deg" else (lambda v: v)
+        out.append(f"workspace.{name}=[{f(a):.10g},{f(b):.10g}]")
+    return out
+
+
+def workspace_option(sc, box) -> str:
+    """The same box as a ``--workspace`` string."""
+    names = [s.name for s in sc.robot.q]
+    parts = []
+    for name, t, (a, b) in zip(names, sc.robot.types, box, strict=True):
+        f = math.degrees if t == "revolute" else (lambda v: v)
+        parts.append(f"{name}={f(a):.10g}:{f(b):.10g}")
+    return ",".join(parts)
+
+
+# -- re-certification ----------------------------------------------------------------------------
+
+
+def reload(sc, overrides: list[str]):
+    """The scenario as ``certify-gains FILE <its options> <overrides>`` reads it: the file's data
+    with the user's options already applied (``Scenario.raw``), then ``overrides``, validated."""
+    from pathlib import Path
+
+    from fpc_verify.model.scenario import _from_command_line, _set_override, _validate
+
+    data = copy.deepcopy(sc.raw)
+    keys = [_set_override(data, o) for o in overrides]
+    try:
+        return _validate(data, sc.source, Path(sc.source), None)
+    except InputError as exc:
+        raise _from_command_line(exc, sc.source, keys, False) from None
+
+
+def _gain_overrides(ch: dict) -> list[str]:
+    from fpc_verify.search.repairs import _overrides
+
+    return _overrides(ch)
+
+
+@dataclass(frozen=True)
+class Checked:
+    """A candidate after the full re-certification."""
+
+    ok: bool
+    trial: object
+    verdicts: tuple[str, str] | None  # Proposition 1's, (41)'s
+    result: object
+    u_M: float | None
+
+
+def sound_u_M(trial, bounds) -> float | None:
+    """The lower end of u_M (41) = min_i (T_i - B_gi) / B_Ji from proved bounds, computed by the
+    certificate's own code (:func:`fpc_verify.certify.derived`); None if a bound is unproved."""
+    from fpc_verify.certify import constant_balls, derived, gain_balls, kappa_of
+    from fpc_verify.kernel.arb import lo_float
+
+    with ctx.workprec(PREC):
+        iv, _, proved = constant_balls(bounds)
+        n = trial.robot.n
+        if not all(proved.get(f"{b}{i + 1}") for b in ("B_g", "B_J") for i in range(n)):
+            return None
+        u = derived(iv, gain_balls(trial), kappa_of(trial.gains)[0])["u_M"]
+    return None if u is None else float(lo_float(u))
+
+
+def recertify(sc, cert, overrides: list[str], frame: str, bounds, budget_s: float | None) -> Checked:
+    """Re-read ``sc`` with ``overrides``; on a changed box prove the workspace constants again;
+    the sound u_M lower bound from them; then the end-to-end check, which must be ``cited`` with
+    every check ``proved``. For a spring scenario Proposition 1 and (41) are re-run as well (for
+    the repair's prop1 / sec4 fields); for a plane Proposition 1 stays not applicable (K_e has
+    rank one whatever the gains) and (41) is the end-to-end check's."""
+    from fpc_verify.certify import NOT_APPLICABLE, certify
+    from fpc_verify.paper.end_to_end import evaluate
+
+    trial = reload(sc, overrides)
+    if [tuple(b) for b in trial.workspace] != [tuple(b) for b in sc.workspace]:
+        from fpc_verify.search import workspace_constants
+
+        # SOS only tightens mu_m, mu_M, f_m, f_M; u_M rests on B_g, B_J alone
+        bounds = workspace_constants(
+            trial.robot, trial.workspace, sound=True, time_budget=budget_s, sos=False
+        )
+    u = sound_u_M(trial, bounds)
+    if u is None:
+        return Checked(False, trial, None, None, u)
+    res = evaluate(trial, frame, u, obstruction_starts=2)
+    ok = res.status == CITED and all(v == PROVED for v in res.checks.values())
+    if trial.environment.kind == "plane":
+        verdicts = (NOT_APPLICABLE, "certified" if res.checks.get("(41)") == PROVED else "not certified")
+    else:
+        rc = certify(trial, bounds, sound=True)
+        verdicts = (rc.prop1, rc.sec4)
+    return Checked(ok, trial, verdicts, res, u)
+
+
+def _already_holds(sc, cert, frame: str, bounds) -> bool:
+    if frame == "wall" and sc.frame != "wall":
+        return False
+    u = (cert.quantities.get("u_M") or {}).get("lower")
+    if u is None or not lhs_41(sc.gains) < u or not Storage(sc, frame).decide(sc.workspace)[0]:
+        return False
+    return recertify(sc, cert, [], frame, bounds, None).ok
+
+
+def propose_end_to_end(scenario, cert, bounds, limit: int = 3, time_budget: float = 50.0):
+    """Repairs after which the end-to-end statement (1'' or 1') is certified, each re-certified.
+
+    Returns a list of :class:`fpc_verify.search.repairs.Repair` (target ``"end-to-end 1''"`` or
+    ``"end-to-end 1'"``), smallest gain change first; at most ``limit``; the search stops after
+    ``time_budget`` seconds (what was re-certified by then is returned).
+    """
+    from fpc_verify.search.repairs import Repair
+
+    frame = statement_frame(scenario)
+    u = (cert.quantities.get("u_M") or {}).get("lower")
+    if frame is None or u is None or u <= 0 or not cert.sound:
+        return []
+    deadline = time.monotonic() + time_budget
+    if _already_holds(scenario, cert, frame, bounds):
+        return []
+    base, pre, pre_title = scenario, [], []
+    if frame == "wall" and scenario.frame != "wall":
+        base = replace(scenario, frame="wall")
+        pre, pre_title = ['controller.frame="wall"'], ["wall frame instead of the world frame"]
+    nonsingular = Nonsingular(scenario.robot)
+    out, seen = [], set()
+    for title, ch in gain_candidates(base, u):
+        if len(out) >= limit or time.monotonic() > deadline:
+            break
+        trial = replace(base, gains=replace(base.gains, **{k: tuple(v) for k, v in ch.items()}))
+        box = grow(trial, frame, base.workspace, nonsingular, deadline)
+        if box is None:
+            continue
+        changed_box = [tuple(b) for b in box] != [tuple(b) for b in base.workspace]
+        ovr = pre + _gain_overrides(ch) + (box_overrides(base, box) if changed_box else [])
+        key = tuple(ovr)
+        if key in seen:
+            continue
+        seen.add(key)
+        left = deadline - time.monotonic()
+        try:
+            chk = recertify(scenario, cert, ovr, frame, bounds, max(left, 1.0))
+        except (InputError, RuntimeError, ValueError):
+            continue  # e.g. rounding made L >= M: not a valid proposal
+        if not chk.ok:
+            continue
+        res = chk.result
+        parts = pre_title + [title] + (
+            [f"W = {workspace_option(base, chk.trial.workspace)} deg (det J != 0 proved)"]
+            if changed_box
+            else []
+        )
+        out.append(
+            Repair(
+                title=" + ".join(p for p in parts if p),
+                changes={
+                    **({"frame": "wall"} if pre else {}),
+                    **ch,
+                    **({"workspace": workspace_option(base, chk.trial.workspace)}
+                       if changed_box else {}),
+                },
+                overrides=ovr,
+                target=f"end-to-end {res.statement_id}",
+                verdict="certified",
+                prop1=chk.verdicts[0],
+                sec4=chk.verdicts[1],
+                size=_size_of(scenario.gains, ch),
+                evidence=tuple(res.evidence),
+                numbers={
+                    "V0_upper": res.V0_upper,
+                    "l_star_lower": res.level["lower"],
+                    "lhs_41": lhs_41(chk.trial.gains),
+                    "u_M_lower": chk.u_M,
+                },
+                workspace=workspace_option(base, chk.trial.workspace) if changed_box else None,
+            )
+        )
+    return out
+
+
+def _size_of(g, ch):
+    from fpc_verify.search.repairs import _size
+
+    return _size(g, ch)
