@@ -83,7 +83,9 @@ class Storage:
                 self.z_box, self.z_pt = ls.world_maps(sc.robot)
             self.zs = [ax.root(-50.0, 50.0) for ax in self.axes]
             ok = all(z is not None for z in self.zs)
-            self.V0 = ls.storage_upper_bound(self.axes, self.z_pt, self.zs, sc.q0, arb(0)) if ok else None
+            self.V0 = (
+                ls.storage_upper_bound(self.axes, self.z_pt, self.zs, sc.q0, arb(0)) if ok else None
+            )
 
     def decide(self, box, budget: int = 3000) -> tuple[bool | None, str, tuple[float, ...]]:
         from fpc_verify.kernel.arb import hi_float, lo_float
@@ -123,7 +125,9 @@ class Storage:
 
 def lhs_41(g) -> float:
     """sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2), the left side of (41) (either frame)."""
-    return math.sqrt(sum((g.M_F[j] + g.M_P[j] + g.M_D[j] + g.M_E[j]) ** 2 for j in range(len(g.M_P))))
+    return math.sqrt(
+        sum((g.M_F[j] + g.M_P[j] + g.M_D[j] + g.M_E[j]) ** 2 for j in range(len(g.M_P)))
+    )
 
 
 # -- gain changes -------------------------------------------------------------------------------
@@ -174,40 +178,49 @@ def fit_41(g, ch: dict, fixed: set[tuple[str, int]], u_M: float) -> dict | None:
     return out
 
 
-def gain_candidates(sc, u_M: float):
-    """(title, changes) of the gain families, smallest first (untrusted; checked later)."""
-    from fpc_verify.search.repairs import _size, round_down
+def candidate(sc, u_M: float, kf: float, mf: float) -> tuple[str, dict] | None:
+    """(title, changes): K_Pt x kf, M_Pt x mf, the idle tangential terms small (a plane with
+    f_dt = 0), then the other M's scaled for (41) against ``u_M``; None if (41) cannot hold."""
+    from fpc_verify.search.repairs import round_down
 
     g = sc.gains
-    frame = statement_frame(sc)
-    idle = frame == "wall" and tangential_idle(sc)
-    out = []
-    for kf, mf in itertools.product(K_PT_FACTORS if frame == "wall" else (1.0,), M_PT_FACTORS):
-        if frame != "wall" and mf != 1.0:
-            continue
-        ch, fixed, parts = {}, set(), []
-        if idle:
-            small = round_down(IDLE_FRACTION * u_M, 2)
+    ch, fixed, parts = {}, set(), []
+    if statement_frame(sc) == "wall" and tangential_idle(sc):
+        small = round_down(IDLE_FRACTION * u_M, 2)
+        if any(getattr(g, f"M_{t}")[0] > small for t in "FE"):
             for t in "FE":
-                if getattr(g, f"M_{t}")[0] > small:
-                    _set_term(g, ch, t, 0, small)
-                fixed.add((t, 0))
+                _set_term(g, ch, t, 0, min(small, getattr(g, f"M_{t}")[0]))
             parts.append(f"idle tangential M_Ft, M_Et = {small:g} (f_dt = 0, frictionless wall)")
-        if kf != 1.0:
-            ch["K_P"] = [float(f"{g.K_P[0] * kf:.6g}"), g.K_P[1]]
-        if mf != 1.0:
-            _set_term(g, ch, "P", 0, float(f"{g.M_P[0] * mf:.4g}"))
-        if kf != 1.0 or mf != 1.0:
-            fixed.add(("P", 0))
-            parts.append(f"tangential K_Pt x{kf:g}, M_Pt x{mf:g}")
-        fitted = fit_41(g, ch, fixed, u_M)
-        if fitted is None:
-            continue
-        if fitted is not ch and fitted != ch:
-            parts.append("common scale of the other M's for (41)")
-        out.append((" + ".join(parts), fitted, _size(g, fitted)))
-    out.sort(key=lambda t: t[2])
-    return [(t, c) for t, c, _ in out]
+        fixed |= {("F", 0), ("E", 0)}
+    if kf != 1.0:
+        ch["K_P"] = [float(f"{g.K_P[0] * kf:.6g}"), *g.K_P[1:]]
+    if mf != 1.0:
+        _set_term(g, ch, "P", 0, float(f"{g.M_P[0] * mf:.4g}"))
+    if kf != 1.0 or mf != 1.0:
+        fixed.add(("P", 0))
+        parts.append(f"tangential K_Pt x{kf:g}, M_Pt x{mf:g}")
+    fitted = fit_41(g, ch, fixed, u_M)
+    if fitted is None:
+        return None
+    if fitted != ch:
+        parts.append("common scale of the other M's (L's with them) for (41)")
+    return " + ".join(parts), fitted
+
+
+def gain_candidates(sc, u_M: float) -> list[tuple[tuple[float, float], str, dict]]:
+    """((kf, mf), title, changes) of the gain families, smallest change first (untrusted)."""
+    from fpc_verify.search.repairs import _size
+
+    wall = statement_frame(sc) == "wall"
+    out = []
+    for kf, mf in itertools.product(
+        K_PT_FACTORS if wall else (1.0,), M_PT_FACTORS if wall else (1.0,)
+    ):
+        c = candidate(sc, u_M, kf, mf)
+        if c is not None:
+            out.append(((kf, mf), *c, _size(sc.gains, c[1])))
+    out.sort(key=lambda t: t[3])
+    return [t[:3] for t in out]
 
 
 # -- a larger W inside the nonsingular set -------------------------------------------------------
@@ -279,8 +292,11 @@ def box_overrides(sc, box) -> list[str]:
     """``--set workspace...`` options for ``box`` (degrees for revolute joints, metres else)."""
     names = [s.name for s in sc.robot.q]
     units = ["deg" if t == "revolute" else "m" for t in sc.robot.types]
-    out = [f"workspace.unit={units[0]}" if len(set(units)) == 1 else
-           "workspace.unit=[" + ",".join(f'"{u}"' for u in units) + "]"]
+    out = [
+        f"workspace.unit={units[0]}"
+        if len(set(units)) == 1
+        else "workspace.unit=[" + ",".join(f'"{u}"' for u in units) + "]"
+    ]
     for name, u, (a, b) in zip(names, units, box, strict=True):
         f = math.degrees if u == "deg" else (lambda v: v)
         out.append(f"workspace.{name}=[{f(a):.10g},{f(b):.10g}]")
@@ -347,7 +363,7 @@ def sound_u_M(trial, bounds) -> float | None:
     return None if u is None else float(lo_float(u))
 
 
-def recertify(sc, cert, overrides: list[str], frame: str, bounds, budget_s: float | None) -> Checked:
+def recertify(sc, overrides: list[str], frame: str, cache: dict, deadline: float) -> Checked:
     """Re-read ``sc`` with ``overrides``; on a changed box prove the workspace constants again;
     the sound u_M lower bound from them; then the end-to-end check, which must be ``cited`` with
     every check ``proved``. For a spring scenario Proposition 1 and (41) are re-run as well (for
@@ -357,20 +373,29 @@ def recertify(sc, cert, overrides: list[str], frame: str, bounds, budget_s: floa
     from fpc_verify.paper.end_to_end import evaluate
 
     trial = reload(sc, overrides)
-    if [tuple(b) for b in trial.workspace] != [tuple(b) for b in sc.workspace]:
+    key = tuple(map(tuple, trial.workspace))
+    if key not in cache:
         from fpc_verify.search import workspace_constants
 
         # SOS only tightens mu_m, mu_M, f_m, f_M; u_M rests on B_g, B_J alone
-        bounds = workspace_constants(
-            trial.robot, trial.workspace, sound=True, time_budget=budget_s, sos=False
+        cache[key] = workspace_constants(
+            trial.robot,
+            trial.workspace,
+            sound=True,
+            time_budget=max(1.0, deadline - time.monotonic()),
+            sos=False,
         )
+    bounds = cache[key]
     u = sound_u_M(trial, bounds)
     if u is None:
         return Checked(False, trial, None, None, u)
     res = evaluate(trial, frame, u, obstruction_starts=2)
     ok = res.status == CITED and all(v == PROVED for v in res.checks.values())
     if trial.environment.kind == "plane":
-        verdicts = (NOT_APPLICABLE, "certified" if res.checks.get("(41)") == PROVED else "not certified")
+        verdicts = (
+            NOT_APPLICABLE,
+            "certified" if res.checks.get("(41)") == PROVED else "not certified",
+        )
     else:
         rc = certify(trial, bounds, sound=True)
         verdicts = (rc.prop1, rc.sec4)
@@ -383,7 +408,8 @@ def _already_holds(sc, cert, frame: str, bounds) -> bool:
     u = (cert.quantities.get("u_M") or {}).get("lower")
     if u is None or not lhs_41(sc.gains) < u or not Storage(sc, frame).decide(sc.workspace)[0]:
         return False
-    return recertify(sc, cert, [], frame, bounds, None).ok
+    cache = {tuple(map(tuple, sc.workspace)): bounds}
+    return recertify(sc, [], frame, cache, time.monotonic() + 60).ok
 
 
 def propose_end_to_end(scenario, cert, bounds, limit: int = 3, time_budget: float = 50.0):
@@ -408,7 +434,8 @@ def propose_end_to_end(scenario, cert, bounds, limit: int = 3, time_budget: floa
         pre, pre_title = ['controller.frame="wall"'], ["wall frame instead of the world frame"]
     nonsingular = Nonsingular(scenario.robot)
     out, seen = [], set()
-    for title, ch in gain_candidates(base, u):
+    cache = {tuple(map(tuple, scenario.workspace)): bounds}
+    for knobs, title, ch in gain_candidates(base, u):
         if len(out) >= limit or time.monotonic() > deadline:
             break
         trial = replace(base, gains=replace(base.gains, **{k: tuple(v) for k, v in ch.items()}))
@@ -416,23 +443,35 @@ def propose_end_to_end(scenario, cert, bounds, limit: int = 3, time_budget: floa
         if box is None:
             continue
         changed_box = [tuple(b) for b in box] != [tuple(b) for b in base.workspace]
-        ovr = pre + _gain_overrides(ch) + (box_overrides(base, box) if changed_box else [])
-        key = tuple(ovr)
-        if key in seen:
-            continue
-        seen.add(key)
-        left = deadline - time.monotonic()
-        try:
-            chk = recertify(scenario, cert, ovr, frame, bounds, max(left, 1.0))
-        except (InputError, RuntimeError, ValueError):
-            continue  # e.g. rounding made L >= M: not a valid proposal
-        if not chk.ok:
+        chk, u_used = None, u
+        for _ in range(2):  # a larger box can lower u_M: then fit (41) once more against it
+            ovr = pre + _gain_overrides(ch) + (box_overrides(base, box) if changed_box else [])
+            if tuple(ovr) in seen:
+                break
+            seen.add(tuple(ovr))
+            try:
+                chk = recertify(scenario, ovr, frame, cache, deadline)
+            except (InputError, RuntimeError, ValueError):
+                chk = None  # e.g. rounding made L >= M: not a valid proposal
+                break
+            if chk.ok or chk.u_M is None or chk.u_M >= u_used:
+                break
+            u_used = chk.u_M
+            again = candidate(base, u_used, *knobs)
+            if again is None:
+                break
+            title, ch = again
+        if chk is None or not chk.ok:
             continue
         res = chk.result
-        parts = pre_title + [title] + (
-            [f"W = {workspace_option(base, chk.trial.workspace)} deg (det J != 0 proved)"]
-            if changed_box
-            else []
+        parts = (
+            pre_title
+            + [title]
+            + (
+                [f"W = {workspace_option(base, chk.trial.workspace)} deg (det J != 0 proved)"]
+                if changed_box
+                else []
+            )
         )
         out.append(
             Repair(
@@ -440,8 +479,11 @@ def propose_end_to_end(scenario, cert, bounds, limit: int = 3, time_budget: floa
                 changes={
                     **({"frame": "wall"} if pre else {}),
                     **ch,
-                    **({"workspace": workspace_option(base, chk.trial.workspace)}
-                       if changed_box else {}),
+                    **(
+                        {"workspace": workspace_option(base, chk.trial.workspace)}
+                        if changed_box
+                        else {}
+                    ),
                 },
                 overrides=ovr,
                 target=f"end-to-end {res.statement_id}",
