@@ -1,4 +1,6 @@
-"""Repairs: every proposal printed certifies when applied (re-certified from scratch here)."""
+"""Repairs: every proposal printed certifies when applied (re-certified from scratch here).
+
+The end-to-end repairs (``end_to_end=True``) are tested in tests/test_repairs_e2e.py."""
 
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ def test_rounding_is_on_the_safe_side():
 def test_repairs_of_25_certify():
     path = DATA / "cert_spring_table4_damping.toml"
     sc, cert, b, image, fr = run(path)
-    reps = propose(sc, cert, b, image, fr)
+    reps = propose(sc, cert, b, image, fr, end_to_end=False)
     assert reps, "a smaller b_j or k_Dj must certify"
     titles = " ".join(r.title for r in reps)
     assert "b_j" in titles and "k_Dj" in titles
@@ -40,7 +42,7 @@ def test_repairs_of_25_certify():
 def test_repairs_of_41_certify_and_only_those_are_printed():
     path = DATA / "cert_spring_big_M.toml"
     sc, cert, b, image, fr = run(path)
-    reps = propose(sc, cert, b, image, fr)
+    reps = propose(sc, cert, b, image, fr, end_to_end=False)
     assert reps
     for r in reps:
         assert _recertify(path, r).verdict == CERTIFIED, r
@@ -50,7 +52,7 @@ def test_repairs_of_41_certify_and_only_those_are_printed():
 
 def test_plane_repairs_target_41_only():
     sc, cert, b, image, fr = run(PLANE, workspace=PLANE_BOX)
-    reps = propose(sc, cert, b, image, fr)
+    reps = propose(sc, cert, b, image, fr, end_to_end=False)
     assert reps and all(r.target == "(41)" and r.sec4 == CERTIFIED for r in reps)
     for r in reps:
         assert _recertify(PLANE, r, PLANE_BOX).sec4 == CERTIFIED
@@ -58,12 +60,12 @@ def test_plane_repairs_target_41_only():
 
 def test_a_certified_scenario_needs_no_repair():
     sc, cert, b, image, fr = run(SPRING)
-    assert propose(sc, cert, b, image, fr) == []
+    assert propose(sc, cert, b, image, fr, end_to_end=False) == []
 
 
 def test_sigma_h_repair_switches_to_sigma_s():
     path = DATA / "cert_spring_sigma_h_P.toml"
     sc, cert, b, image, fr = run(path)
-    reps = propose(sc, cert, b, image, fr)
+    reps = propose(sc, cert, b, image, fr, end_to_end=False)
     assert [r.changes["saturation"]["P"] for r in reps] == ["sigma_s"]
     assert _recertify(path, reps[0]).verdict == CERTIFIED

@@ -285,6 +285,10 @@ def filter_storage(sD: Sequence[Sat], kD: Sequence[arb], b: Sequence[arb], theta
 # -- from a scenario ----------------------------------------------------------------------------
 
 
+def _L(L, j):
+    return None if L is None else L[j]  # sigma_h terms have no L (None for the whole vector)
+
+
 def spring_axes(sc, psi_is_sE: bool = True) -> list[Axis]:
     """The axes of Proposition 1' for a spring scenario (world frame, bilateral contact)."""
     g, env, t = sc.gains, sc.environment, sc.targets
@@ -300,9 +304,9 @@ def spring_axes(sc, psi_is_sE: bool = True) -> list[Axis]:
                 ball(t.f_d_eq1[j]),
                 ball(g.K_P[j]),
                 ball(t.x_d[j]),
-                saturation(sat["F"], g.L_F[j], g.M_F[j]),
-                saturation(sat["P"], g.L_P[j], g.M_P[j]),
-                saturation(sat["E"], g.L_E[j], g.M_E[j]) if psi_is_sE else Sat("identity"),
+                saturation(sat["F"], _L(g.L_F, j), g.M_F[j]),
+                saturation(sat["P"], _L(g.L_P, j), g.M_P[j]),
+                saturation(sat["E"], _L(g.L_E, j), g.M_E[j]) if psi_is_sE else Sat("identity"),
             )
         )
     return out
@@ -348,9 +352,9 @@ def wall_axes(sc, psi_is_sE: bool = True) -> list[Axis]:
                 fd[j],
                 ball(g.K_P[j]),
                 zd[j],
-                saturation(sat["F"], g.L_F[j], g.M_F[j]),
-                saturation(sat["P"], g.L_P[j], g.M_P[j]),
-                saturation(sat["E"], g.L_E[j], g.M_E[j]) if psi_is_sE else Sat("identity"),
+                saturation(sat["F"], _L(g.L_F, j), g.M_F[j]),
+                saturation(sat["P"], _L(g.L_P, j), g.M_P[j]),
+                saturation(sat["E"], _L(g.L_E, j), g.M_E[j]) if psi_is_sE else Sat("identity"),
             )
         )
     return out

@@ -80,6 +80,10 @@ def _mat(rows) -> arb_mat:
     return arb_mat([[x for x in r] for r in rows])
 
 
+def _L(L, j):
+    return None if L is None else L[j]  # a sigma_h term has no L
+
+
 def _linear_zone(kind: str, L, M) -> arb:
     return ball(L if kind == "sigma_s" else M)
 
@@ -110,9 +114,9 @@ def contact_equilibrium(sc) -> tuple[list[arb], list[arb], list[str]]:
     sat = g.saturation
     for j in range(m):
         checks = (
-            ("F", ball(g.K_F[j]) * (f[j] - ball(sc.targets.f_d_eq1[j])), g.L_F[j], g.M_F[j]),
-            ("P", ball(g.K_P[j]) * (x[j] - ball(sc.targets.x_d[j])), g.L_P[j], g.M_P[j]),
-            ("E", f[j], g.L_E[j], g.M_E[j]),
+            ("F", ball(g.K_F[j]) * (f[j] - ball(sc.targets.f_d_eq1[j])), _L(g.L_F, j), g.M_F[j]),
+            ("P", ball(g.K_P[j]) * (x[j] - ball(sc.targets.x_d[j])), _L(g.L_P, j), g.M_P[j]),
+            ("E", f[j], _L(g.L_E, j), g.M_E[j]),
         )
         for name, arg, L, M in checks:
             if not abs(arg) < _linear_zone(sat[name], L, M):

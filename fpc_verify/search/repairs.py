@@ -226,14 +226,14 @@ def propose(
     Proposition 1 is not applicable; then, for a plane or a spring, the end-to-end repairs of
     :func:`fpc_verify.search.repairs_e2e.propose_end_to_end` (target ``"end-to-end 1''"`` or
     ``"end-to-end 1'"``), each re-certified end-to-end, within ``time_budget`` seconds."""
-    e2e = []
+    if cert.verdict == CERTIFIED:
+        return []
+    out = _propose_prop1(scenario, cert, bounds, image, force_range, limit)
     if end_to_end:
         from fpc_verify.search.repairs_e2e import propose_end_to_end
 
-        e2e = propose_end_to_end(scenario, cert, bounds, time_budget=time_budget)
-    if cert.verdict == CERTIFIED:
-        return e2e
-    return _propose_prop1(scenario, cert, bounds, image, force_range, limit) + e2e
+        out += propose_end_to_end(scenario, cert, bounds, time_budget=time_budget)
+    return out
 
 
 def _propose_prop1(scenario, cert, bounds, image, force_range, limit: int) -> list[Repair]:
