@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from fractions import Fraction
 
 import numpy as np
 
 
-def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[list[Fraction]] | None:
-    """A rational symmetric P with P >= I and M^T P + P M <= -margin I at the midpoint, or None."""
+def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[list[float]] | None:
+    """A symmetric float P with P >= I and M^T P + P M <= -margin I at the midpoint, or None.
+
+    Floats are exact binary rationals: the kernel checks this very P (and a saved certificate
+    stores it losslessly as JSON numbers)."""
     import cvxpy as cp
 
     M = np.asarray(M_mid, dtype=float)
@@ -35,10 +37,8 @@ def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[lis
         return None
     if P.value is None:
         return None
-    V = 0.5 * (P.value + P.value.T)
-    return [
-        [Fraction(float(V[i, j])).limit_denominator(10**12) for j in range(n)] for i in range(n)
-    ]
+    V = 0.5 * (P.value + P.value.T)  # exactly symmetric: float addition commutes
+    return [[float(V[i, j]) for j in range(n)] for i in range(n)]
 
 
 def plane_variant(sc, angle: float, K_F: tuple[float, ...]):
@@ -105,12 +105,15 @@ def diverging_run(sc, q_star, offset: float = 1e-3, duration: float = 4.0) -> di
     run = dataclasses.replace(sc, q0=tuple(map(float, q0)), sensors=quiet, duration=duration)
     res = simulate(run)
     dev = np.linalg.norm(res.trajectory.x - x_star, axis=1)
+    tail = dev[int(0.9 * len(dev)) :]
     return {
         "q0_rad": [float(v) for v in q0],
         "offset_m": offset,
         "max_deviation_m": float(dev.max()),
         "growth": float(dev.max() / offset),
         "t_max_s": float(res.trajectory.t[int(dev.argmax())]),
+        "final_deviation_m": float(tail.max()),  # the largest over the last 10 % of the run
+        "duration_s": float(duration),
         "stopped": res.status if hasattr(res, "status") else "",
     }
 
