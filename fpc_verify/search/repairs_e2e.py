@@ -49,7 +49,10 @@ M_PT_FACTORS = (1.0, 1.5, 2.0, 3.2)
 #: growth of W: step (deg for revolute joints, fraction of the width for prismatic ones)
 STEP_DEG = 5.0
 MAX_GROWTH = 40
-SAFETY = 1e-3
+#: margins the search keeps (the re-certification needs none): (41) 1 % below u_M, so a run with
+#: fewer samples (a slightly looser proved u_M) still certifies; V(0) 2 % below l*(W)
+SAFETY = 1e-2
+LEVEL_MARGIN = 2e-2
 
 
 def statement_frame(sc) -> str | None:
@@ -87,12 +90,16 @@ class Storage:
                 ls.storage_upper_bound(self.axes, self.z_pt, self.zs, sc.q0, arb(0)) if ok else None
             )
 
-    def decide(self, box, budget: int = 3000) -> tuple[bool | None, str, tuple[float, ...]]:
+    def decide(
+        self, box, budget: int = 3000, margin: float = 0.0
+    ) -> tuple[bool | None, str, tuple[float, ...]]:
+        """Is l*(box) > V0 (1 + margin)? True, False (with the face and point), or None."""
         from fpc_verify.kernel.arb import hi_float, lo_float
         from fpc_verify.paper.level_sets import _u_range, u_minus_ustar
 
         if self.V0 is None:
             return None, "", ()
+        level = self.V0 * (1 + margin)
         n = len(box)
         heap, count = [], 0
         with ctx.workprec(PREC):
@@ -105,10 +112,10 @@ class Storage:
                     count += 1
             while heap:
                 lb, _, face, name = heapq.heappop(heap)
-                if lb > self.V0:
+                if lb > level:
                     return True, "", ()
                 mid = [0.5 * (a + b) for a, b in face]
-                if hi_float(u_minus_ustar(self.axes, self.z_pt, self.zs, mid)) < self.V0:
+                if hi_float(u_minus_ustar(self.axes, self.z_pt, self.zs, mid)) < level:
                     return False, name, tuple(mid)
                 if count >= budget:
                     return None, name, tuple(mid)
@@ -264,7 +271,7 @@ def grow(sc, frame: str, box, nonsingular, deadline: float):
     for _ in range(MAX_GROWTH):
         if time.monotonic() > deadline:
             return None
-        ok, face, _ = st.decide(box)
+        ok, face, _ = st.decide(box, margin=LEVEL_MARGIN)
         if ok:
             return box
         if ok is None and not face:
