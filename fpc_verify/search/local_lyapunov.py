@@ -1,7 +1,8 @@
 """Untrusted proposers for :mod:`fpc_verify.paper.local_stability`.
 
 * :func:`propose_lyapunov`: an SDP (cvxpy + clarabel) for P > 0 with M^T P + P M < 0 at the
-  midpoint Jacobian, rounded to rationals. The kernel-side check decides.
+  midpoint Jacobian, as exact floats. The kernel-side check decides (for every matrix in the
+  enclosure, not only the midpoint).
 * :func:`search_unstable`: a scan over wall orientations and anisotropic K_F for a world-frame
   SCARA scenario whose midpoint Jacobian has an eigenvalue with positive real part; the verdict
   on what it finds is again :func:`fpc_verify.paper.local_stability.local_verdict`.
