@@ -157,3 +157,14 @@ def test_not_applicable_outside_world_frame_planes(table4):
 def test_world_frame_verdict_api_is_kept(table4):
     v = world_frame_verdict(table4, Q0)
     assert v.status == CITED and "Lyapunov's indirect method" in v.cites
+
+
+def test_spatial_plane_world_frame_is_certified_locally_and_rechecks():
+    """m = 3 (9 x 9 Jacobian, a lightly damped stiff mode): the tight q* box and LDL^T pivots."""
+    sc = load_scenario(ROBOTS / "anthropomorphic3_simulation.toml")
+    e = local_statement(sc)
+    assert e["verdict"] == "certified" and e["status"] == CITED, e["reasons"]
+    assert e["numbers"]["asymmetry_DS"][0] > 0
+    assert any("not a gradient" in r for r in e["reasons"])
+    assert e["numbers"]["q*_tight_radius"] <= 1e-10
+    assert recheck_local(sc, json.loads(json.dumps(e)))[0]

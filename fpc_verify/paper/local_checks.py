@@ -2,7 +2,7 @@
 
 Each holds for EVERY matrix in a ball matrix (an enclosure of the loop's Jacobian):
 
-* :func:`lyapunov_holds`: P > 0 and -(M^T P + P M) > 0 (Sylvester's criterion on balls);
+* :func:`lyapunov_holds`: P > 0 and -(M^T P + P M) > 0 (LDL^T pivots on balls);
 * :func:`eigen_enclosures`: enclosures of the eigenvalues (Rump's method in arb, simple
   eigenvalues certified);
 * :func:`right_half_plane_roots`: the number of roots of det(sI - M) with positive real part
@@ -19,12 +19,26 @@ from fpc_verify.kernel.arb import mid_float
 
 
 def positive_definite(S: arb_mat) -> bool:
-    """Sylvester's criterion in ball arithmetic (:func:`fpc_verify.kernel.single_matrix.pd_proved`):
-    every symmetric matrix in the balls of ``S`` is then positive definite."""
-    from fpc_verify.kernel.single_matrix import pd_proved
-
+    """Every symmetric matrix in the balls of ``S`` is positive definite: LDL^T in ball
+    arithmetic on the lower triangle, every pivot d_j certainly > 0 (d_j is the ratio of two
+    leading minors, so this is Sylvester's criterion without the cofactor expansion, whose
+    ball wrapping grows quickly with the size). ``S[i, j]`` and ``S[j, i]`` must overlap (else no
+    symmetric matrix lies in the balls)."""
     n = S.nrows()
-    return pd_proved([[S[i, j] for j in range(n)] for i in range(n)])
+    if S.ncols() != n:
+        return False
+    if any(not S[i, j].overlaps(S[j, i]) for i in range(n) for j in range(i)):
+        return False
+    L = [[arb(0)] * n for _ in range(n)]
+    d = [arb(0)] * n
+    for j in range(n):
+        dj = S[j, j] - sum((L[j][k] * L[j][k] * d[k] for k in range(j)), arb(0))
+        if not dj > 0:
+            return False
+        d[j] = dj
+        for i in range(j + 1, n):
+            L[i][j] = (S[i, j] - sum((L[i][k] * L[j][k] * d[k] for k in range(j)), arb(0))) / dj
+    return True
 
 
 def _exact(v) -> arb:
@@ -36,7 +50,7 @@ def _exact(v) -> arb:
 
 def lyapunov_holds(M: arb_mat, P: list[list[float | Fraction]]) -> bool:
     """P > 0 and -(M^T P + P M) > 0 for every M in the enclosure (P exact: floats or
-    Fractions, symmetric), by Sylvester's criterion in ball arithmetic."""
+    Fractions, symmetric), by LDL^T pivots in ball arithmetic (:func:`positive_definite`)."""
     n = len(P)
     if any(len(row) != n for row in P) or M.nrows() != n or M.ncols() != n:
         return False

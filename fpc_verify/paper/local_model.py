@@ -80,11 +80,26 @@ def contact_equilibrium(sc) -> tuple[list[arb], list[arb], list[str]]:
 
 
 def curl_at_equilibrium(sc) -> arb:
-    """DN_12 - DN_21 with DN = -K_F K_e - K_P (planar tasks; linear zones)."""
+    """curl S = dS_2/dx_1 - dS_1/dx_2 = k n_1 n_2 (k_F2 - k_F1), DS = K_F K_e + K_P (planar
+    tasks; linear zones)."""
     g, env = sc.gains, sc.environment
     n = [ball(v) for v in env.normal]
     k = ball(env.stiffness)
     return k * n[0] * n[1] * (ball(g.K_F[1]) - ball(g.K_F[0]))
+
+
+def stiffness_asymmetry(sc) -> arb:
+    """max_{i<j} |DS_ij - DS_ji|, DS = K_F K_e + K_P (any m; linear zones): S is a gradient near
+    x* only if this is 0; for m = 2 it is |curl S|."""
+    g, env, m = sc.gains, sc.environment, sc.m
+    n = [ball(v) for v in env.normal]
+    k = ball(env.stiffness)
+    out = arb(0)
+    for i in range(m):
+        for j in range(i + 1, m):
+            d = k * n[i] * n[j] * (ball(g.K_F[i]) - ball(g.K_F[j]))
+            out = out.max(abs(d))
+    return out
 
 
 def linearised_loop(sc):
@@ -186,4 +201,25 @@ def locate_q_star(sc, x: list[arb], q0) -> tuple[list[float], float] | None:
     for r in (1e-9, 1e-7, 1e-5):
         if krawczyk(kin, x, list(q), r):
             return list(q), r
+    return None
+
+
+def tight_q_star(sc, x: list[arb], q_t: list[float], steps: int = 6):
+    """A q* box far tighter than floats allow, for a narrow Jacobian enclosure (a stiff contact
+    and a lightly damped mode need one): Newton in ball arithmetic from the float q_t (untrusted:
+    only the midpoints are kept), then Krawczyk at the smallest radius that holds. x* itself is a
+    ball (the file's decimals and their binary floats both lie in it, ~1e-13 wide), so the box
+    cannot shrink below that. Returns the centre (exact arb midpoints) and the radius, or None."""
+    kin = BoxKinematics(sc.robot)
+    q = [arb(v) for v in q_t]
+    for _ in range(steps):
+        fx = arb_mat([[a - b] for a, b in zip(kin.x(q), x, strict=True)])
+        try:
+            dq = arb_mat(kin.J(q)).solve(fx)
+        except (ZeroDivisionError, ValueError):
+            return None
+        q = [arb((q[i] - dq[i, 0]).mid()) for i in range(len(q))]
+    for r in (1e-12, 3e-12, 1e-11, 3e-11):
+        if krawczyk(kin, x, q, r):
+            return q, r
     return None

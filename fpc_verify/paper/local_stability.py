@@ -50,6 +50,8 @@ from fpc_verify.paper.local_model import (  # noqa: F401
     jacobian_enclosure,
     linearised_loop,
     locate_q_star,
+    stiffness_asymmetry,
+    tight_q_star,
 )
 
 PREC = 192
@@ -128,8 +130,11 @@ def _analyse(sc, guesses, propose_P):
     if not all(lo < v - rad and v + rad < hi for v, (lo, hi) in zip(q_t, W, strict=True)):
         parts.append(("q* (Krawczyk)", NOT_REFUTED, "q* is not inside the workspace W"))
         return NOT_REFUTED, parts, numbers, (), None
-    parts.append(("q* (Krawczyk)", PROVED, f"x(q) = x* has exactly one q in a {rad:g} rad box"))
-    M = jacobian_enclosure(sc, [arb(v, rad) for v in q_t])
+    Q, why = _jacobian_box(sc, x, q_t, rad, numbers)
+    parts.append(
+        ("q* (Krawczyk)", PROVED, f"x(q) = x* has exactly one q in a {rad:g} rad box" + why)
+    )
+    M = jacobian_enclosure(sc, Q)
     numbers.update(_numbers_of(M, "M"))
     parts.append(
         (
@@ -152,8 +157,8 @@ def _analyse(sc, guesses, propose_P):
             (
                 "Lyapunov matrix inequality",
                 PROVED,
-                "P > 0 and -(M^T P + P M) > 0 for every M in the enclosure (Sylvester's "
-                "criterion in ball arithmetic; P proposed by an SDP, checked exactly)",
+                "P > 0 and -(M^T P + P M) > 0 for every M in the enclosure (LDL^T pivots "
+                "in ball arithmetic; P proposed by an SDP, checked exactly)",
             )
         )
         return CITED, parts, numbers, eig, None
@@ -184,6 +189,16 @@ def _analyse(sc, guesses, propose_P):
         )
     )
     return NOT_REFUTED, parts, numbers, eig, None
+
+
+def _jacobian_box(sc, x, q_t, rad, numbers: dict):
+    """The box the Jacobian is enclosed over: the tight one of :func:`tight_q_star` if found."""
+    tight = tight_q_star(sc, x, q_t)
+    if tight is None:
+        return [arb(v, rad) for v in q_t], ""
+    c, r = tight
+    numbers["q*_tight_radius"] = float(r)
+    return [arb(v, r) for v in c], f"; refined in ball arithmetic to a {r:g} rad box (Krawczyk)"
 
 
 def _guesses(sc, q0=None):
@@ -316,14 +331,21 @@ def local_statement(scenario, cert=None, *, q_guess=None, simulate: bool = True)
     if curl is not None:
         numbers["curl_S"] = list(_enc(curl))
         c = f"{mid_float(curl):.6g}"
-        reasons.append(
-            f"not covered by Propositions 1' and 1'': with world-frame gains the stiffness field "
-            f"S = s_F(K_F fbar) + s_P(K_P xbar) has curl dS_2/dx_1 - dS_1/dx_2 = {c} at x* "
-            "(k n_1 n_2 (k_F2 - k_F1)), so S is not a gradient and no storage function of that "
-            "family exists"
-            if not curl.contains(0)
-            else f"the curl of S at x* is {c} (contains 0): S may be a gradient here"
-        )
+        what = f"has curl dS_2/dx_1 - dS_1/dx_2 = {c} at x* (k n_1 n_2 (k_F2 - k_F1))"
+        zero = curl.contains(0)
+    else:
+        with ctx.workprec(PREC):
+            asym = stiffness_asymmetry(sc)
+        numbers["asymmetry_DS"] = list(_enc(asym))
+        what = f"has a non-symmetric Jacobian at x*: max |DS_ij - DS_ji| = {mid_float(asym):.6g}"
+        zero = asym.contains(0)
+    reasons.append(
+        "not covered by Propositions 1' and 1'': with world-frame gains the stiffness field "
+        f"S = s_F(K_F fbar) + s_P(K_P xbar) {what}, so S is not a gradient and no storage "
+        "function of that family exists"
+        if not zero
+        else "the stiffness field S is symmetric at x* here (curl 0): it may be a gradient"
+    )
     x = ", ".join(f"{0.5 * (a + b):.6g}" for a, b in (numbers[f"x*_{j + 1}"] for j in range(sc.m)))
     local = (
         f"LOCAL statement (not end-to-end): the contact equilibrium x* = ({x}) m of the "
@@ -371,7 +393,13 @@ def recheck_local(scenario, entry: dict) -> tuple[bool, str]:
             return False, "the equilibrium is not in contact / linear zones: " + "; ".join(fails)
         if not krawczyk(BoxKinematics(scenario.robot), x, q_t, rad):
             return False, "Krawczyk fails at the saved q* box"
-        M = jacobian_enclosure(scenario, [arb(v, rad) for v in q_t])
+        Q = [arb(v, rad) for v in q_t]
+        if "q*_tight_radius" in num:
+            tight = tight_q_star(scenario, x, q_t)  # deterministic: the same box as saved
+            if tight is None or tight[1] > float(num["q*_tight_radius"]):
+                return False, "the tight q* box is not re-verified"
+            Q = [arb(v, tight[1]) for v in tight[0]]
+        M = jacobian_enclosure(scenario, Q)
         dim = M.nrows()
         if st == CITED:
             try:

@@ -16,30 +16,47 @@ import math
 import numpy as np
 
 
-def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[list[float]] | None:
-    """A symmetric float P with P >= I and M^T P + P M <= -margin I at the midpoint, or None.
+def _sdp(Ms: np.ndarray, margin: float) -> np.ndarray | None:
+    """P >= I with Ms^T P + P Ms <= -margin I, minimal trace (cvxpy + clarabel), or None."""
+    import cvxpy as cp
 
+    n = Ms.shape[0]
+    P = cp.Variable((n, n), symmetric=True)
+    cons = [P >> np.eye(n), Ms.T @ P + P @ Ms << -margin * np.eye(n)]
+    try:
+        cp.Problem(cp.Minimize(cp.trace(P)), cons).solve(solver=cp.CLARABEL)
+    except cp.error.SolverError:
+        return None
+    return None if P.value is None else np.asarray(P.value)
+
+
+def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[list[float]] | None:
+    """A symmetric float P with P > 0 and M^T P + P M < 0 at the midpoint, or None.
+
+    The state (q, qdot, theta) mixes scales, so M is first balanced by a diagonal similarity
+    T (powers of 2, exact) and divided by its largest entry; the SDP margin is capped at half the
+    balanced matrix' decay rate (a lightly damped mode cannot meet a fixed margin). If the SDP
+    fails, the Lyapunov equation M'^T P' + P' M' = -I proposes P'. Then P = T^-T P' T^-1.
     Floats are exact binary rationals: the kernel checks this very P (and a saved certificate
     stores it losslessly as JSON numbers)."""
-    import cvxpy as cp
+    from scipy.linalg import matrix_balance, solve_continuous_lyapunov
 
     M = np.asarray(M_mid, dtype=float)
     if not np.all(np.isfinite(M)) or np.linalg.eigvals(M).real.max() >= 0:
         return None
-    n = M.shape[0]
-    scale = max(1.0, float(np.abs(M).max()))
-    Ms = M / scale  # conditioning: the same P works for M and M / scale
-    P = cp.Variable((n, n), symmetric=True)
-    cons = [P >> np.eye(n), Ms.T @ P + P @ Ms << -margin * np.eye(n)]
-    prob = cp.Problem(cp.Minimize(cp.trace(P)), cons)
-    try:
-        prob.solve(solver=cp.CLARABEL)
-    except cp.error.SolverError:
+    Mb, T = matrix_balance(M, permute=False)
+    scale = max(1.0, float(np.abs(Mb).max()))
+    Ms = Mb / scale  # conditioning: the same P works for Mb and Mb / scale
+    decay = -float(np.linalg.eigvals(Ms).real.max())
+    Pb = _sdp(Ms, min(margin, 0.5 * decay))
+    if Pb is None or not np.all(np.isfinite(Pb)):
+        Pb = solve_continuous_lyapunov(Ms.T, -np.eye(len(Ms)))
+    if not np.all(np.isfinite(Pb)):
         return None
-    if P.value is None:
-        return None
-    V = 0.5 * (P.value + P.value.T)  # exactly symmetric: float addition commutes
-    return [[float(V[i, j]) for j in range(n)] for i in range(n)]
+    Ti = np.diag(1.0 / np.diag(T))  # T is diagonal with powers of 2: exact
+    V = Ti.T @ (0.5 * (Pb + Pb.T)) @ Ti
+    V = 0.5 * (V + V.T)  # exactly symmetric: float addition commutes
+    return [[float(V[i, j]) for j in range(len(V))] for i in range(len(V))]
 
 
 def plane_variant(sc, angle: float, K_F: tuple[float, ...]):
