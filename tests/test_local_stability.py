@@ -10,6 +10,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 from flint import arb, arb_mat
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fpc_verify.kernel.status import CITED, NOT_REFUTED, REFUTED
 from fpc_verify.model.scenario import load_scenario
@@ -168,3 +170,25 @@ def test_spatial_plane_world_frame_is_certified_locally_and_rechecks():
     assert any("not a gradient" in r for r in e["reasons"])
     assert e["numbers"]["q*_tight_radius"] <= 1e-10
     assert recheck_local(sc, json.loads(json.dumps(e)))[0]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(2, 6),
+    st.integers(0, 2**32 - 1),
+    st.floats(1e-6, 0.5),
+)
+def test_ball_ldl_is_sound_for_every_symmetric_point_matrix(n, seed, rad):
+    """positive_definite(S) == True must hold for every symmetric matrix in the balls."""
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(n, n))
+    S = A @ A.T + rng.uniform(-1.0, 1.0) * np.eye(n)  # sometimes indefinite
+    S = 0.5 * (S + S.T)
+    balls = arb_mat([[arb(float(S[i, j]), rad) for j in range(n)] for i in range(n)])
+    if not positive_definite(balls):
+        return
+    for _ in range(20):
+        E = rng.uniform(-rad, rad, size=(n, n))
+        pt = S + np.triu(E) + np.triu(E, 1).T  # a symmetric matrix inside the balls
+        assert np.linalg.eigvalsh(pt).min() > 0
+    assert np.linalg.eigvalsh(S - rad * np.eye(n)).min() > 0  # the diagonal at its lower end

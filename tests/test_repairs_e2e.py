@@ -11,6 +11,8 @@ import dataclasses
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fpc_verify.certify import CERTIFIED, certify
 from fpc_verify.kernel.status import CITED, PROVED
@@ -129,3 +131,32 @@ def test_nonsingular_check_and_box_options_round_trip():
         for p, q in zip(again.workspace, good, strict=True)
         for a, b in zip(p, q, strict=True)
     )
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.floats(0.05, 20.0), min_size=8, max_size=8),
+    st.floats(5.0, 40.0),
+    st.sets(st.sampled_from([(t, j) for t in "PFDE" for j in range(2)]), max_size=4),
+)
+def test_fit_41_always_meets_41_or_says_it_cannot(Ms, u, fixed):
+    sc = load_scenario(PLANE)
+    g = dataclasses.replace(
+        sc.gains,
+        M_P=tuple(Ms[0:2]),
+        M_F=tuple(Ms[2:4]),
+        M_D=tuple(Ms[4:6]),
+        M_E=tuple(Ms[6:8]),
+        L_P=tuple(0.9 * v for v in Ms[0:2]),
+        L_F=tuple(0.9 * v for v in Ms[2:4]),
+        L_E=tuple(0.9 * v for v in Ms[6:8]),
+    )
+    ch = fit_41(g, {}, set(fixed), u)
+    if ch is None:  # only when the fixed terms alone already reach u_M
+        held = [sum(getattr(g, f"M_{t}")[j] for t in "PFDE" if (t, j) in fixed) for j in range(2)]
+        assert math.hypot(*held) >= 0.99 * u * (1 - 1e-9)
+        return
+    new = dataclasses.replace(g, **{k: tuple(v) for k, v in ch.items()})
+    assert lhs_41(new) < u
+    for t, j in fixed:
+        assert getattr(new, f"M_{t}")[j] == getattr(g, f"M_{t}")[j]
