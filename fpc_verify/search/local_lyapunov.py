@@ -1,7 +1,8 @@
 """Untrusted proposers for :mod:`fpc_verify.paper.local_stability`.
 
 * :func:`propose_lyapunov`: an SDP (cvxpy + clarabel) for P > 0 with M^T P + P M < 0 at the
-  midpoint Jacobian, rounded to rationals. The kernel-side check decides.
+  midpoint Jacobian, as exact floats. The kernel-side check decides (for every matrix in the
+  enclosure, not only the midpoint).
 * :func:`search_unstable`: a scan over wall orientations and anisotropic K_F for a world-frame
   SCARA scenario whose midpoint Jacobian has an eigenvalue with positive real part; the verdict
   on what it finds is again :func:`fpc_verify.paper.local_stability.local_verdict`.
@@ -11,34 +12,51 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from fractions import Fraction
 
 import numpy as np
 
 
-def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[list[Fraction]] | None:
-    """A rational symmetric P with P >= I and M^T P + P M <= -margin I at the midpoint, or None."""
+def _sdp(Ms: np.ndarray, margin: float) -> np.ndarray | None:
+    """P >= I with Ms^T P + P Ms <= -margin I, minimal trace (cvxpy + clarabel), or None."""
     import cvxpy as cp
+
+    n = Ms.shape[0]
+    P = cp.Variable((n, n), symmetric=True)
+    cons = [P >> np.eye(n), Ms.T @ P + P @ Ms << -margin * np.eye(n)]
+    try:
+        cp.Problem(cp.Minimize(cp.trace(P)), cons).solve(solver=cp.CLARABEL)
+    except cp.error.SolverError:
+        return None
+    return None if P.value is None else np.asarray(P.value)
+
+
+def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[list[float]] | None:
+    """A symmetric float P with P > 0 and M^T P + P M < 0 at the midpoint, or None.
+
+    The state (q, qdot, theta) mixes scales, so M is first balanced by a diagonal similarity
+    T (powers of 2, exact) and divided by its largest entry; the SDP margin is capped at half the
+    balanced matrix' decay rate (a lightly damped mode cannot meet a fixed margin). If the SDP
+    fails, the Lyapunov equation M'^T P' + P' M' = -I proposes P'. Then P = T^-T P' T^-1.
+    Floats are exact binary rationals: the kernel checks this very P (and a saved certificate
+    stores it losslessly as JSON numbers)."""
+    from scipy.linalg import matrix_balance, solve_continuous_lyapunov
 
     M = np.asarray(M_mid, dtype=float)
     if not np.all(np.isfinite(M)) or np.linalg.eigvals(M).real.max() >= 0:
         return None
-    n = M.shape[0]
-    scale = max(1.0, float(np.abs(M).max()))
-    Ms = M / scale  # conditioning: the same P works for M and M / scale
-    P = cp.Variable((n, n), symmetric=True)
-    cons = [P >> np.eye(n), Ms.T @ P + P @ Ms << -margin * np.eye(n)]
-    prob = cp.Problem(cp.Minimize(cp.trace(P)), cons)
-    try:
-        prob.solve(solver=cp.CLARABEL)
-    except cp.error.SolverError:
+    Mb, T = matrix_balance(M, permute=False)
+    scale = max(1.0, float(np.abs(Mb).max()))
+    Ms = Mb / scale  # conditioning: the same P works for Mb and Mb / scale
+    decay = -float(np.linalg.eigvals(Ms).real.max())
+    Pb = _sdp(Ms, min(margin, 0.5 * decay))
+    if Pb is None or not np.all(np.isfinite(Pb)):
+        Pb = solve_continuous_lyapunov(Ms.T, -np.eye(len(Ms)))
+    if not np.all(np.isfinite(Pb)):
         return None
-    if P.value is None:
-        return None
-    V = 0.5 * (P.value + P.value.T)
-    return [
-        [Fraction(float(V[i, j])).limit_denominator(10**12) for j in range(n)] for i in range(n)
-    ]
+    Ti = np.diag(1.0 / np.diag(T))  # T is diagonal with powers of 2: exact
+    V = Ti.T @ (0.5 * (Pb + Pb.T)) @ Ti
+    V = 0.5 * (V + V.T)  # exactly symmetric: float addition commutes
+    return [[float(V[i, j]) for j in range(len(V))] for i in range(len(V))]
 
 
 def plane_variant(sc, angle: float, K_F: tuple[float, ...]):
@@ -105,12 +123,15 @@ def diverging_run(sc, q_star, offset: float = 1e-3, duration: float = 4.0) -> di
     run = dataclasses.replace(sc, q0=tuple(map(float, q0)), sensors=quiet, duration=duration)
     res = simulate(run)
     dev = np.linalg.norm(res.trajectory.x - x_star, axis=1)
+    tail = dev[int(0.9 * len(dev)) :]
     return {
         "q0_rad": [float(v) for v in q0],
         "offset_m": offset,
         "max_deviation_m": float(dev.max()),
         "growth": float(dev.max() / offset),
         "t_max_s": float(res.trajectory.t[int(dev.argmax())]),
+        "final_deviation_m": float(tail.max()),  # the largest over the last 10 % of the run
+        "duration_s": float(duration),
         "stopped": res.status if hasattr(res, "status") else "",
     }
 
