@@ -371,3 +371,59 @@ def test_obstructions_are_search_output_and_not_compared(wall_honest, tmp_path):
     _e2e(forged)["obstructions"] = [{"q_rad": [1.0, -1.0], "kind": "singular"}]
     rep = recheck(_write(tmp_path, forged))
     assert rep.ok, rep.failures
+
+
+# ------------------------------------- the local statement (world-frame gains on a plane)
+
+
+@pytest.fixture(scope="module")
+def world_honest(tmp_path_factory):
+    """An honest certificate of Table 4 (world frame): 1'' not covered, the local entry cited."""
+    from fpc_verify.paper.statements import attach_statements
+
+    d = tmp_path_factory.mktemp("tamper_world")
+    for name in ("scara_experiment.toml", "scara.toml"):
+        shutil.copy(SPRING.parent / name, d / name)
+    sc, cert, *_ = run(d / "scara_experiment.toml")
+    attach_statements(cert, sc)
+    local = next(s for s in cert.statements if s["id"] == "local")
+    assert local["status"] == "cited" and local["verdict"] == CERTIFIED, local
+    doc = document(cert, sc)
+    path = d / "cert.json"
+    save(doc, path)
+    rep = recheck(path)
+    assert rep.ok, rep.failures
+    return d, path, doc
+
+
+def _local(doc):
+    return next(s for s in doc["statements"] if s["id"] == "local")
+
+
+def _P_broken(doc):
+    _local(doc)["numbers"]["P[1,1]"] = -1.0
+
+
+def _local_refuted(doc):
+    _local(doc)["status"] = "refuted"
+
+
+def _local_qstar_moved(doc):
+    _local(doc)["numbers"]["q*_1"] += 0.05
+
+
+LOCAL_TAMPER = {
+    "P": (_P_broken, "statements[local]"),
+    "status": (_local_refuted, "statements[local]"),
+    "q_star": (_local_qstar_moved, "statements[local]"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(LOCAL_TAMPER))
+def test_tampered_local_statement_is_rejected(world_honest, tmp_path, case):
+    _, _, doc = world_honest
+    change, prefix = LOCAL_TAMPER[case]
+    forged = copy.deepcopy(doc)
+    change(forged)
+    assert forged != doc
+    _rejected(_write(tmp_path, forged), prefix)

@@ -29,7 +29,6 @@ are search output: they never decide a verdict, are not searched for again, and
 
 from __future__ import annotations
 
-import inspect
 import math
 
 from fpc_verify.errors import InputError
@@ -344,21 +343,30 @@ def not_covered_entry(scenario) -> dict:
 def local_entry(scenario, cert, given: dict | None = None) -> dict | None:
     """The ``local`` helper's entry; never a fake result: ``error`` when it is not available.
 
-    In given mode (recheck) it is recomputed only if ``local_statement`` accepts ``given`` (the
-    witness re-check); otherwise None (recheck leaves it out and says so).
+    In given mode (recheck) nothing is searched: the stored entry's witnesses (x*, the q* box,
+    the Jacobian enclosure, P or the unstable eigenvalue) are re-verified by
+    :func:`fpc_verify.paper.local_stability.recheck_local`; the stored entry is kept only if they
+    hold and its verdict is the one its status allows (``certified`` only with ``cited``).
     """
     try:
-        from fpc_verify.paper.local_stability import local_statement
+        from fpc_verify.paper.local_stability import local_statement, recheck_local
     except ImportError as exc:
         if given is not None:
             return None
         return entry("local", NOT_CERTIFIED, ERROR, TITLES["local"], [f"not available: {exc}"])
     try:
         if given is not None:
-            if "given" not in inspect.signature(local_statement).parameters:
+            if not given:
                 return None
-            return local_statement(scenario, cert, given=given)
+            ok, why = recheck_local(scenario, given)
+            if not ok:
+                return entry("local", NOT_CERTIFIED, NOT_REFUTED, TITLES["local"], [why])
+            if given.get("verdict") == CERTIFIED and given.get("status") != CITED:
+                return {**given, "verdict": NOT_CERTIFIED}
+            return given
         return local_statement(scenario, cert)
+    except InputError:
+        raise
     except Exception as exc:  # the check itself failed: reported as such, never as a result
         msg = f"{type(exc).__name__}: {exc}"[:300]
         return entry("local", NOT_CERTIFIED, ERROR, TITLES["local"], [f"local_statement: {msg}"])
