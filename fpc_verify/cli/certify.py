@@ -96,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(jsonable(cert.to_dict()), indent=1, allow_nan=False))
     else:
-        print(render(cert))
+        print(render(cert, repairs_searched=not args.no_repairs))
         if args.out:
             print(
                 f"\ncertificate saved to {args.out} (check it with: fpc-verify recheck {args.out})"
@@ -122,7 +122,7 @@ def _enc(e: dict | None, sampled: float | None = None) -> str:
     return lo if lo == hi else f"[{lo}, {hi}]"
 
 
-def render(cert) -> str:
+def render(cert, repairs_searched: bool = True) -> str:
     """The human report: constants, derived quantities, eps side by side, conditions, verdict."""
     d = cert.to_dict()
     L = []
@@ -206,17 +206,25 @@ def render(cert) -> str:
     L += render_statements(d.get("statements"))
     L.append("Corrections to the paper used (* above):")
     L += [f"  - {c}" for c in d["corrections"]]
-    if d["verdict"] != CERTIFIED:
+    if d["verdict"] != CERTIFIED and repairs_searched:
         if d["repairs"]:
-            L.append("Repairs (each re-certified with the same sound bounds; apply with --set):")
+            L.append(
+                "Repairs (each re-certified before it is printed: Proposition 1's with the same "
+                "sound bounds, end-to-end ones with bounds proved again on their box; apply "
+                "with the options shown):"
+            )
             if d["proposition_1"] == "not applicable":
                 L.append(
                     "  (Proposition 1 stays not applicable: no gain change fixes Assumption 2)"
                 )
             for r in d["repairs"]:
-                target = "Proposition 1 and (41)" if r["target"] == "overall" else "(41)"
+                target = {"overall": "Proposition 1 and (41)", "(41)": "(41)"}.get(
+                    r["target"], r["target"]
+                )
                 L.append(f"  - {r['title']}  -> certifies {target}")
                 L.append("      " + " ".join(f"--set '{o}'" for o in r["overrides"]))
+                for e in (r.get("evidence") or [])[:3]:
+                    L.append(f"      {e}")
         else:
             L.append(
                 "Repairs: none found that certify (gain changes cannot fix "
