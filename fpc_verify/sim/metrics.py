@@ -120,9 +120,15 @@ def equilibrium(sc: Scenario, G: np.ndarray | None = None) -> Equilibrium:
     """The equilibrium (17) with f_e = f_e(x*) of the environment, for gains ``G`` (a gain array
     row set) or the scenario's: a numeric view of :func:`fpc_verify.paper.equilibrium.numeric`,
     the one solver of (17) (the certificate proves its spring root in ball arithmetic).
+
+    With ``frame = "wall"`` the loop's equilibrium is that of (7) in z = R x, per wall-frame
+    axis St_j(z_j*) = 0 (:func:`fpc_verify.sim.lyapunov.wall_equilibrium`), which differs from
+    the world-frame (17) with the same numbers.
     """
     g = _gains(sc, G)
     kind = sc.gains.saturation
+    if sc.frame == "wall":
+        return _wall_equilibrium(sc, g)
     sol = numeric(sc, {k: g[k] for k in ("K_P", "K_F", "M_P", "L_P", "M_F", "L_F")})
     if sol is None:
         return Equilibrium(
@@ -138,3 +144,24 @@ def equilibrium(sc: Scenario, G: np.ndarray | None = None) -> Equilibrium:
     lin = kind["E"] == "sigma_h" and np.all(np.abs(fe) <= g["M_E"])
     lin = lin or (kind["E"] == "sigma_s" and np.all(np.abs(fe) <= g["L_E"]))
     return Equilibrium(True, sol.x, sol.f_e, sol.in_contact, bool(lin), sol.note)
+
+
+def _wall_equilibrium(sc: Scenario, g: dict[str, np.ndarray]) -> Equilibrium:
+    from fpc_verify.sim.lyapunov import wall_equilibrium
+
+    sol = wall_equilibrium(sc, g)
+    if sol is None:
+        return Equilibrium(
+            False,
+            None,
+            None,
+            False,
+            None,
+            "no wall-frame equilibrium: some St_j of Proposition 1'' has no root "
+            "(|s_F(K_F f_bar)| reaches M_P on a wall-frame axis)",
+        )
+    x, fe, contact, note, _ = sol
+    fz = np.asarray(sc.wall_rotation()) @ np.asarray(fe)
+    kind = sc.gains.saturation["E"]
+    lin = bool(np.all(np.abs(fz) <= (g["M_E"] if kind == "sigma_h" else g["L_E"])))
+    return Equilibrium(True, x, fe, contact, lin, note)

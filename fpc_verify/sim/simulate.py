@@ -170,11 +170,23 @@ def _kinds(g: Gains) -> tuple[int, int, int, int]:
     return tuple(0 if g.saturation[t] == "sigma_h" else 1 for t in "PFDE")
 
 
+def frame_targets(sc: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(R, z_d, f_dz) of the controller's frame: R = ``sc.wall_rotation()`` (rows t, n),
+    z_d = R x_d, f_dz = R f_d (f_d as ``targets.f_d_eq1``). World frame: the identity and the
+    targets themselves (copied, never multiplied, so that loop is exactly the paper's (7))."""
+    x_d, f_d = np.asarray(sc.targets.x_d, float), np.asarray(sc.targets.f_d_eq1, float)
+    R = np.asarray(sc.wall_rotation(), dtype=float)
+    if sc.frame != "wall":
+        return R, x_d.copy(), f_d.copy()
+    return R, R @ x_d, R @ f_d
+
+
 def _env_arrays(sc: Scenario, m: int) -> np.ndarray:
     env = sc.environment
-    E = np.zeros((8, m))
+    E = np.zeros((10 + m, m))
     E[0] = sc.targets.x_d
     E[1] = sc.targets.f_d_eq1
+    E[10:], E[8], E[9] = frame_targets(sc)
     E[6] = np.inf if env.force_bound is None else env.force_bound
     if env.kind == "plane":
         E[2], E[3] = env.point, env.normal
@@ -208,6 +220,7 @@ def _scalars(sc: Scenario, controller: str, opts: SimOptions, kinds) -> np.ndarr
             opts.singular_tol,
             opts.eps,
             opts.max_speed,
+            1.0 if sc.frame == "wall" else 0.0,
         ],
         dtype=float,
     )

@@ -24,8 +24,10 @@ monitor's integral call libm once per sample, outside the RK4 hot path.
 Array layouts (built by :mod:`fpc_verify.sim.simulate`):
 
 * ``G`` (B, 13, M): gain rows, indices ``G_*`` below.
-* ``E`` (8, M): x_d, f_d (f_e convention of (1)), plane point, plane normal, spring K_e,
-  spring x_e, force bound M_e of (5) (inf: none), diagonal K_e^-1 used by the monitor V (27).
+* ``E`` (10 + M, M): x_d, f_d (f_e convention of (1)), plane point, plane normal, spring K_e,
+  spring x_e, force bound M_e of (5) (inf: none), diagonal K_e^-1 used by the monitor V (27)
+  (per controller axis); then the controller-frame targets z_d = R x_d and f_dz = R f_d, and the
+  M rows of R (the identity in the world frame; rows t, n of the wall frame, z = R x).
 * ``TQ`` (3, N): torque limits T of (2), workspace lower and upper bounds (rad).
 * ``S`` (S_LEN,): scalars, indices ``S_*`` below.
 * ``OUT`` (B, O_LEN): accumulated metrics, ``O_*``; ``FIN`` (B, 2N + 2M): final q, qdot, x, f_e.
@@ -91,7 +93,20 @@ def sat_s(z, L, Mx):
 G_KP, G_KF, G_KD, G_A, G_B = 0, 1, 2, 3, 4
 G_MP, G_LP, G_MF, G_LF, G_MD, G_LD, G_ME, G_LE = 5, 6, 7, 8, 9, 10, 11, 12
 G_LEN = 13
-E_XD, E_FD, E_PT, E_NRM, E_KE, E_XE, E_FB, E_KINV = 0, 1, 2, 3, 4, 5, 6, 7
+E_XD, E_FD, E_PT, E_NRM, E_KE, E_XE, E_FB, E_KINV, E_ZD, E_FZD, E_R = (
+    0,
+    1,
+    2,
+    3,
+    4,
+    5,
+    6,
+    7,
+    8,
+    9,
+    10,
+)
+E_LEN = E_R + M
 T_T, T_LO, T_HI = 0, 1, 2
 S_TS, S_SUB, S_K, S_ENV, S_STIFF, S_DAMP, S_ENC, S_PNOISE, S_FNOISE = 0, 1, 2, 3, 4, 5, 6, 7, 8
 S_CTRL, S_SATP, S_SATF, S_SATD, S_SATE, S_STOPWS, S_SING, S_EPS, S_VMAX = (
@@ -105,7 +120,8 @@ S_CTRL, S_SATP, S_SATF, S_SATD, S_SATE, S_STOPWS, S_SING, S_EPS, S_VMAX = (
     16,
     17,
 )
-S_LEN = 18
+S_FRAME = 18  # 0: world frame (7) on x; 1: wall frame, (7), (9), (10) on z = R x
+S_LEN = 19
 O_POS, O_FON, O_FONDUR, O_FCON, O_CONDUR, O_EMAX, O_TCON, O_TAU, O_U = 0, 1, 2, 3, 4, 5, 6, 7, 8
 O_VINC, O_VPAIRS, O_STATUS, O_DONE, O_EFIN = 9, 10, 11, 12, 13
 O_LEN = 14
@@ -181,10 +197,16 @@ W_ST = W_ALIVE + 1  # status
 W_DONE = W_ST + 1
 W_OUT = W_DONE + 1  # O_LEN accumulators
 W_FIN = W_OUT + O_LEN  # the state where the run stopped (q, qdot, energy)
-W_E = W_FIN + L_Y  # a copy of E (8, M), the same in every lane
+W_ZM = W_FIN + L_Y  # controller frame: measured z = R x, measured force R f
+W_FZ = W_ZM + M
+W_ZT = W_FZ + M  # controller frame: true z, true force (the monitor's)
+W_FZT = W_ZT + M
+W_UZ = W_FZT + M  # u_z of (7) in the wall frame, before u_x = R^T u_z
+W_E = W_UZ + M  # a copy of E (E_LEN, M), the same in every lane
 W_E_XD, W_E_FD, W_E_PT, W_E_NRM = W_E, W_E + M, W_E + 2 * M, W_E + 3 * M
 W_E_KE, W_E_XE, W_E_FB, W_E_KINV = W_E + 4 * M, W_E + 5 * M, W_E + 6 * M, W_E + 7 * M
-W_LEN = W_E + 8 * M
+W_E_ZD, W_E_FZD, W_E_R = W_E + 8 * M, W_E + 9 * M, W_E + 10 * M
+W_LEN = W_E + E_LEN * M
 
 GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 MIX1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -516,6 +538,28 @@ def rk4(w, dt, env, stiff, damp, lam_max, nl):
 
 
 @ijit
+def rotate(w, src, dst, transpose, nl):
+    """Per lane: w[dst:dst + M] = R w[src:src + M] (R^T if ``transpose``), R = the rows E_R of E
+    (the wall frame's rows t, n). Only called in the wall frame: the world-frame loop never
+    multiplies by the identity, so its arithmetic is exactly that of the paper's (7)."""
+    for i in range(M):
+        for l in range(nl):
+            a = 0.0
+            for k in range(M):
+                r = w[W_E_R + k * M + i, 0] if transpose else w[W_E_R + i * M + k, 0]
+                a += r * w[src + k, l]
+            w[dst + i, l] = a
+
+
+@ijit
+def copy_rows(w, src, dst, nl):
+    """Per lane: w[dst:dst + M] = w[src:src + M]."""
+    for i in range(M):
+        for l in range(nl):
+            w[dst + i, l] = w[src + i, l]
+
+
+@ijit
 def kin_at_stage(w, nl):
     """x, J, g at the angles in w[W_YS:W_YS + N] (into w[W_X:], w[W_J:], w[W_GQ:])."""
     trig(w, nl)
@@ -535,6 +579,7 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0, nl):
     enc, pn, fn = S[S_ENC], S[S_PNOISE], S[S_FNOISE]
     env, stiff, damp = int(S[S_ENV]), S[S_STIFF], S[S_DAMP]
     eps, vmax, stopws, sing = S[S_EPS], S[S_VMAX], S[S_STOPWS] > 0.0, S[S_SING]
+    wall = S[S_FRAME] > 0.0
     lam_max = np.inf
     for j in range(M):
         if E[E_NRM, j] != 0.0:
@@ -543,7 +588,7 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0, nl):
     nrec = REC.shape[0]
     w = np.zeros((W_LEN, V))
     st = np.zeros(V, dtype=np.uint64)
-    for r_ in range(8):
+    for r_ in range(E_LEN):
         for j in range(M):
             w[W_E + r_ * M + j, 0] = E[r_, j]
     for l in range(nl):
@@ -620,7 +665,8 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0, nl):
         for r_ in range(M * N):
             for l in range(nl):
                 w[W_JM + r_, l] = w[W_J + r_, l]
-        # --- controller (7) at t_k on the measurements
+        # --- controller (7) at t_k on the measurements, in its frame: z = R x, R f (wall) or
+        # x, f themselves (world: copies, so the world-frame arithmetic is the paper's (7))
         solve_rows(w, W_JM, W_GQ, W_GX, True, nl)  # g_x = J^-T g (3)
         for l in range(nl):
             if w[W_ALIVE, l] > 0.0 and abs(w[W_GE, l]) < sing * w[W_DET0, l]:
@@ -629,10 +675,17 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0, nl):
                 w[W_DONE, l] = k
                 for i in range(L_Y):
                     w[W_FIN + i, l] = w[W_QT + i, l]
+        if wall:
+            rotate(w, W_XM, W_ZM, False, nl)
+            rotate(w, W_FM, W_FZ, False, nl)
+        else:
+            copy_rows(w, W_XM, W_ZM, nl)
+            copy_rows(w, W_FM, W_FZ, nl)
+        uo = W_UZ if wall else W_UX  # the wall frame's u_z becomes u_x = R^T u_z below
         for j in range(M):
             for l in range(nl):
-                xm = w[W_XM + j, l]
-                xb = xm - w[W_E_XD + j, 0]
+                xm = w[W_ZM + j, l]
+                xb = xm - w[W_E_ZD + j, 0]
                 bj = w[W_G + G_B * M + j, l]
                 if k == 0:
                     w[W_THC + j, l] -= bj * xb  # theta_c(0) = theta(0) - B x_bar(0) by (10)
@@ -641,14 +694,15 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0, nl):
                 thc = w[W_THC + j, l]
                 est = thc + bj * xb  # (10)
                 vel = est if ctrl == 0 else vbd
-                fm = w[W_FM + j, l]
-                fb = fm - w[W_E_FD + j, 0]
+                fm = w[W_FZ + j, l]
+                fb = fm - w[W_E_FZD + j, 0]
                 gr = W_G + j
-                w[W_UX + j, l] = (
+                gx = 0.0 if wall else w[W_GX + j, l]  # wall frame: g_x added after R^T
+                w[uo + j, l] = (
                     -sigma(kf, w[gr + G_KF * M, l] * fb, w[gr + G_LF * M, l], w[gr + G_MF * M, l])
                     - sigma(kp, w[gr + G_KP * M, l] * xb, w[gr + G_LP * M, l], w[gr + G_MP * M, l])
                     - sigma(kd, w[gr + G_KD * M, l] * vel, w[gr + G_LD * M, l], w[gr + G_MD * M, l])
-                    + w[W_GX + j, l]
+                    + gx
                     + sigma(ke, fm, w[gr + G_LE * M, l], w[gr + G_ME * M, l])
                 )
                 # (9) discretised exactly for x_bar held over the sample (zero-order hold)
@@ -657,6 +711,11 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0, nl):
                 w[W_XPR + j, l] = xm
                 w[W_VEL + j, l] = vel
                 w[W_VBD + j, l] = vbd
+        if wall:  # u_x = R^T u_z + g_x
+            rotate(w, W_UZ, W_UX, True, nl)
+            for j in range(M):
+                for l in range(nl):
+                    w[W_UX + j, l] += w[W_GX + j, l]
         for i in range(N):
             Ti = TQ[T_T, i]
             for l in range(nl):
@@ -665,12 +724,19 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0, nl):
                     a += w[W_JM + j * N + i, l] * w[W_UX + j, l]
                 w[W_U + i, l] = a  # u = J^T u_x (Assumption 4)
                 w[W_TAU + i, l] = Ti * min(max(a / Ti, -1.0), 1.0)  # (2)
-        # --- metrics at t_k on the true state: V of (27) and its parts
+        # --- metrics at t_k on the true state: V of (27) and its parts (in the controller's
+        # frame: its gains are per axis of that frame)
+        if wall:
+            rotate(w, W_XT, W_ZT, False, nl)
+            rotate(w, W_FT, W_FZT, False, nl)
+        else:
+            copy_rows(w, W_XT, W_ZT, nl)
+            copy_rows(w, W_FT, W_FZT, nl)
         for l in range(nl):
             vv = 0.0
             for j in range(M):
-                xb = w[W_XT + j, l] - w[W_E_XD + j, 0]
-                fb = w[W_FT + j, l] - w[W_E_FD + j, 0]
+                xb = w[W_ZT + j, l] - w[W_E_ZD + j, 0]
+                fb = w[W_FZT + j, l] - w[W_E_FZD + j, 0]
                 gr = W_G + j
                 kfj, kpj = w[gr + G_KF * M, l], w[gr + G_KP * M, l]
                 lf, mf = w[gr + G_LF * M, l], w[gr + G_MF * M, l]
@@ -681,7 +747,10 @@ def run_chunk(G, Q0, QD0, TH0, P, SEEDS, E, TQ, S, OUT, FIN, REC, b0, nl):
                 vv += 0.5 * w[W_KAP, l] * vel * vel / w[gr + G_B * M, l]
                 w[W_SV + j, l] = sigma(kf, kfj * fb, lf, mf) + sigma(kp, kpj * xb, lp, mp)
             w[W_VN, l] = vv
-        # wv = J^-1 (s_F + s_P): eps xdot^T H_x s = eps qd^T H wv
+        # wv = J^-1 (s_F + s_P): eps xdot^T H_x s = eps qd^T H wv (s rotated back to x)
+        if wall:
+            copy_rows(w, W_SV, W_UZ, nl)
+            rotate(w, W_UZ, W_SV, True, nl)
         solve_rows(w, W_JT, W_SV, W_WV, False, nl)
         for l in range(nl):
             vv = w[W_VN, l]
