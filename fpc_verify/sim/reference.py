@@ -60,7 +60,8 @@ def reference_run(
     """Simulate with ``solve_ivp`` over each sample interval, torques held.
 
     ``sensing=False`` drops quantisation and noise; ``qdot0`` (rad/s) and ``theta0`` (the
-    estimate (10) at t = 0) default to 0. Returns arrays ``t, q, qd, tau, energy``
+    estimate (10) at t = 0, in the controller's frame) default to 0. With ``frame = "wall"``
+    the controller (7), (9)-(10) acts on z = R x and R f, and u_x = R^T u_z + g_x. Returns arrays ``t, q, qd, tau, energy``
     at the samples and ``q_final``, ``energy_final``.
     """
     num = numeric_model(sc)
@@ -70,7 +71,12 @@ def reference_run(
     K = int(round((sc.duration if duration is None else duration) / Ts))
     T = np.array([float(t) for t in sc.robot.T])
     F = num.F(np.zeros(n))
+    # the controller's frame: z = R x (wall) or x itself (world; no product with the identity)
+    wall = sc.frame == "wall"
+    R = np.asarray(sc.wall_rotation(), dtype=float)
     x_d, f_d = np.asarray(sc.targets.x_d), np.asarray(sc.targets.f_d_eq1)
+    if wall:
+        x_d, f_d = R @ x_d, R @ f_d  # z_d = R x_d, f_dz = R f_d
     kinds = g.saturation
     L = {t: np.asarray(getattr(g, f"L_{t}") or getattr(g, f"M_{t}")) for t in "PFDE"}
     Mv = {t: np.asarray(getattr(g, f"M_{t}")) for t in "PFDE"}
@@ -105,12 +111,17 @@ def reference_run(
         fe, _ = env_force(sc, num.x(q), num.J(q) @ qd)
         fm = fe + (fn * rng.standard_normal(len(fe)) if fn > 0 else 0.0)
         xm, Jm = num.x(qm), num.J(qm)
+        if wall:
+            xm, fm = R @ xm, R @ fm
         xb = xm - x_d
         if k == 0:
             thc, xprev = th0 - B * xb, xm
         vel = thc + B * xb if controller == "estimator" else (xm - xprev) / Ts
         ux = -s("F", K_F * (fm - f_d)) - s("P", K_P * xb) - s("D", K_D * vel)
-        ux = ux + np.linalg.solve(Jm.T, num.g(qm)) + s("E", fm)
+        if wall:  # u_x = R^T u_z + g_x
+            ux = R.T @ (ux + s("E", fm)) + np.linalg.solve(Jm.T, num.g(qm))
+        else:
+            ux = ux + np.linalg.solve(Jm.T, num.g(qm)) + s("E", fm)
         tau = T * np.clip(Jm.T @ ux / T, -1, 1)
         thc = decay * thc - (1 - decay) * B * xb
         xprev = xm
