@@ -61,8 +61,8 @@ def reference_run(
 
     ``sensing=False`` drops quantisation and noise; ``qdot0`` (rad/s) and ``theta0`` (the
     estimate (10) at t = 0, in the controller's frame) default to 0. With ``frame = "wall"``
-    the controller (7), (9)-(10) acts on z = R x and R f, and u_x = R^T u_z + g_x. Returns arrays ``t, q, qd, tau, energy``
-    at the samples and ``q_final``, ``energy_final``.
+    the controller (7), (9)-(10) acts on z = R x and R f, and u_x = R^T u_z + g_x. Returns
+    arrays ``t, q, qd, tau, energy`` at the samples and ``q_final``, ``energy_final``.
     """
     num = numeric_model(sc)
     n = sc.robot.n
