@@ -165,9 +165,43 @@ def save_trajectory(traj: Trajectory, path: Path) -> None:
     _atomic(path, write)
 
 
-def plot_trajectory(res: SimulationResult, sc, path: Path, certified_label: str) -> None:
+def discretisation(sc) -> str:
+    """Why V can increase along a simulated run: the sampled loop's discretisation, named."""
+    counts = sc.sensors.encoder_counts
+    enc = "none" if counts is None else f"{counts:g} counts/rev"
+    return (
+        f"sample time T_s = {sc.sample_time * 1e3:g} ms (zero-order hold of tau), "
+        f"{sc.substeps} RK4 substeps per sample, encoder quantisation {enc}, "
+        f"position noise {sc.sensors.position_noise:g} rad, force noise "
+        f"{sc.sensors.force_noise:g} N"
+    )
+
+
+def lyapunov(sc, res: SimulationResult) -> tuple[object | None, dict]:
+    """The certificate's V along the run (Proposition 1' or 1''), or why there is none."""
+    from fpc_verify.sim import lyapunov as ly
+
+    sid = ly.statement(sc)
+    if sid is None:
+        why = "world-frame gains on a plane: not covered by Propositions 1'/1'' (no V exists)"
+        return None, {"statement_id": None, "note": why}
+    tr = ly.trace(sc, res.trajectory) if res.trajectory is not None else None
+    if tr is None:
+        return None, {"statement_id": sid, "note": "St_j has no root: V is undefined"}
+    d = tr.to_dict()
+    d["note"] = (
+        f"V of Proposition {sid} is non-increasing only for the continuous-time loop; any "
+        f"increase here comes from the sampled loop's discretisation: {discretisation(sc)}"
+    )
+    return tr, d
+
+
+def plot_trajectory(
+    res: SimulationResult, sc, path: Path, certified_label: str, trace=None
+) -> None:
     """Position error, force error, velocities (estimate vs backward difference) and torques
-    with their limits, like the paper's figures 3-6 and 9-12."""
+    with their limits, like the paper's figures 3-6 and 9-12; with ``trace`` (a
+    :class:`fpc_verify.sim.lyapunov.LyapunovTrace`) also V(t) and the level l*."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -175,16 +209,19 @@ def plot_trajectory(res: SimulationResult, sc, path: Path, certified_label: str)
 
     tr = res.trajectory
     x_d, f_d = np.asarray(sc.targets.x_d), np.asarray(sc.targets.f_d_eq1)
-    fig, ax = plt.subplots(4, 1, figsize=(8, 11), sharex=True)
+    rows = 5 if trace is not None else 4
+    fig, ax = plt.subplots(rows, 1, figsize=(8, 2.75 * rows), sharex=True)
     ax[0].plot(tr.t, tr.x - x_d)
     ax[0].set_ylabel("x - x_d [m]")
     ax[1].plot(tr.t, tr.f_e - f_d)
     ax[1].set_ylabel("f_e - f_d [N] (eq. 1)")
+    # the controller's velocities are in its frame: wall-frame axes t, n or world axes 1, 2, ...
+    axis = ["t", "n"] if sc.frame == "wall" else [str(j + 1) for j in range(tr.velocity.shape[1])]
     for j in range(tr.velocity.shape[1]):
-        ax[2].plot(tr.t, tr.v_bd[:, j], lw=0.6, alpha=0.6, label=f"backward difference {j + 1}")
+        ax[2].plot(tr.t, tr.v_bd[:, j], lw=0.6, alpha=0.6, label=f"backward difference {axis[j]}")
         lab = "theta (9)-(10)" if res.controller == "estimator" else "backward diff. (used)"
-        ax[2].plot(tr.t, tr.velocity[:, j], lw=1.2, label=f"{lab} {j + 1}")
-    ax[2].set_ylabel("velocity [m/s]")
+        ax[2].plot(tr.t, tr.velocity[:, j], lw=1.2, label=f"{lab} {axis[j]}")
+    ax[2].set_ylabel("velocity [m/s]" + (" (wall frame)" if sc.frame == "wall" else ""))
     ax[2].legend(fontsize=7, ncol=2)
     T = [float(t) for t in sc.robot.T]
     for i in range(tr.tau.shape[1]):
@@ -192,8 +229,17 @@ def plot_trajectory(res: SimulationResult, sc, path: Path, certified_label: str)
         for s in (1, -1):
             ax[3].axhline(s * T[i], color=line.get_color(), ls="--", lw=0.8)
     ax[3].set_ylabel("torque [N m]")
-    ax[3].set_xlabel("t [s]")
     ax[3].legend(fontsize=7)
+    if trace is not None:
+        ax[4].plot(trace.t, trace.V, label=f"V (Proposition {trace.statement_id})")
+        if trace.level_lower is not None:
+            ax[4].axhline(
+                trace.level_lower, color="gray", ls="--", lw=0.9, label="l* (lower bound)"
+            )
+        ax[4].set_ylabel("V [J]")
+        ax[4].legend(fontsize=7, title=f"max increase between samples {trace.max_increase:.3g}")
+        ax[4].legend_.get_title().set_fontsize(7)
+    ax[-1].set_xlabel("t [s]")
     if res.contact_time is not None:
         for a in ax:
             a.axvline(res.contact_time, color="gray", ls=":", lw=0.8)
@@ -248,13 +294,19 @@ def run(args: argparse.Namespace) -> int:
         )
         return 1
     opts = SimOptions(eps=args.eps, stop_outside_workspace=not args.ignore_workspace)
-    res = simulate(sc, args.controller, record=bool(out_path or plot_path), options=opts)
+    from fpc_verify.sim.lyapunov import statement
+
+    record = bool(out_path or plot_path) or statement(sc) is not None  # V needs the samples
+    res = simulate(sc, args.controller, record=record, options=opts)
+    trace, lyap = lyapunov(sc, res)
     label = "certified" if cert["certified"] else f"UNCERTIFIED ({cert['verdict']})"
     if out_path:
         save_trajectory(res.trajectory, out_path)
     if plot_path:
-        plot_trajectory(res, sc, plot_path, label)
+        plot_trajectory(res, sc, plot_path, label, trace)
     d = res.to_dict()
+    d["frame"] = sc.frame
+    d["lyapunov"] = lyap
     if args.json:
         obj = {k: d[k] for k in JSON_KEYS if k in d}
         obj["certified"] = cert["certified"]
@@ -263,10 +315,11 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(_finite(obj), allow_nan=False))
     else:
         print(f"scenario: {sc.name} ({sc.source})")
-        print(f"controller: {res.controller}; gain set: {label}")
+        print(f"controller: {res.controller} ({sc.frame} frame); gain set: {label}")
         for note in res.notes:
             print(f"note: {note}")
         print(f"status: {res.status} ({res.status_detail}) at t = {res.t_end:g} s")
+        eq = "(17)" if sc.frame == "world" else "(St_j(z*) = 0)"
         rows = [
             ("L2 norm of position error (whole run)", _fmt(res.l2_position_error, " m")),
             ("L2 norm of force error (from contact onset)", _fmt(res.l2_force_error, " N")),
@@ -279,18 +332,39 @@ def run(args: argparse.Namespace) -> int:
                 "V (27) increased, fraction of in-contact steps",
                 _fmt(res.lyapunov_increase_fraction),
             ),
-            ("final position error vs equilibrium (17)", _fmt(res.final_position_error, " m")),
-            ("final force error vs equilibrium (17)", _fmt(res.final_force_error, " N")),
+            (f"final position error vs equilibrium {eq}", _fmt(res.final_position_error, " m")),
+            (f"final force error vs equilibrium {eq}", _fmt(res.final_force_error, " N")),
         ]
         for k, v in rows:
             print(f"  {k:<50} {v}")
         if res.equilibrium is not None:
-            print(f"  equilibrium (17): {res.equilibrium.note}")
+            print(f"  equilibrium {eq}: {res.equilibrium.note}")
+        _print_lyapunov(trace, lyap)
         if out_path:
             print(f"trajectory written to {out_path}")
         if plot_path:
             print(f"plot written to {plot_path}")
     return 0 if res.status == "ok" else 1
+
+
+def _print_lyapunov(trace, lyap: dict) -> None:
+    if trace is None:
+        print(f"  certificate's V: {lyap['note']}")
+        return
+    sid = trace.statement_id
+    lo = lyap["level_lower"]
+    rows = [
+        (f"V of Proposition {sid}: V(0), max V(t), V(end)", None),
+        ("", f"{lyap['V0']:.6g} J, {lyap['V_max']:.6g} J, {lyap['V_final']:.6g} J"),
+        ("level l*(W) (rigorous lower bound)", _fmt(lo, " J")),
+        ("V(t) stayed below l*", _fmt(lyap["below_level"])),
+        ("max increase of V between samples", _fmt(lyap["max_increase_between_samples"], " J")),
+        ("max V(t) - V(0)", _fmt(lyap["max_rise_above_V0"], " J")),
+    ]
+    print(f"  {rows[0][0]:<50} {rows[1][1]}")
+    for k, v in rows[2:]:
+        print(f"  {k:<50} {v}")
+    print(f"  note: {lyap['note']}")
 
 
 def _finite(o):

@@ -392,3 +392,49 @@ _SUBSCRIPTS = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
 
 def _sub(k: int) -> str:
     return str(k).translate(_SUBSCRIPTS)
+
+
+def lyapunov_figure(trace, span: tuple[float, float] | None = None) -> dict:
+    """V(t) of the certificate's statement (Proposition 1' or 1'') along a run, with the level
+    l* (its rigorous lower bound) that V(0) must stay below: the sublevel set {V < l*} keeps q
+    inside the workspace box. ``trace`` is a :class:`fpc_verify.sim.lyapunov.LyapunovTrace`.
+    V is non-increasing for the continuous-time loop only; the sampled loop can raise it
+    between samples (the caption names the size)."""
+    sid = trace.statement_id
+    lines = [
+        series(f"V (Proposition {sid})", rf"$V$ (Proposition {sid})", PALETTE[0], trace.t, trace.V)
+    ]
+    hl = []
+    if trace.level_lower is not None:
+        hl.append(
+            {
+                "y": trace.level_lower,
+                "rgb": list(GREY),
+                "colour": hex_colour(GREY),
+                "label": f"l* ≥ {trace.level_lower:.4g} J",
+                "label_tex": rf"$l^* \geq {trace.level_lower:.4g}$ J",
+            }
+        )
+    inc = trace.max_increase
+    text = (
+        f"The Lyapunov function V of Proposition {sid} (kinetic energy + U(z) - U* + W(θ)) "
+        f"along the run, and the level l* it must stay below. V is non-increasing for the "
+        f"continuous-time loop; the sampled loop raised it by at most {inc:.3g} between samples."
+    )
+    tex = (
+        rf"The Lyapunov function $V$ of Proposition {sid} (kinetic energy $+ U(z) - U^* + "
+        rf"W(\vartheta)$) along the run, and the level $l^*$ it must stay below. $V$ is "
+        rf"non-increasing for the continuous-time loop; the sampled loop raised it by at most "
+        rf"${inc:.3g}$ between samples."
+    )
+    return plot(
+        "fig-lyapunov",
+        f"Lyapunov function V of Proposition {sid} and the level l*",
+        rf"Lyapunov function $V$ of Proposition {sid} and the level $l^*$",
+        "V [J]",
+        r"$V$ [J]",
+        (text, tex),
+        lines,
+        hlines=hl,
+        xrange=span,
+    )
