@@ -95,8 +95,8 @@ def test_v_stays_below_the_level_and_its_increases_are_the_sampling(wall):
     assert tr.V.max() < tr.level_lower  # the whole run stays in the sublevel set
     assert tr.V[-1] < 1e-6 * tr.V[0]  # and V decays to 0 at the equilibrium
     # The sampled loop (T_s = 2 ms zero-order hold against a 3000 N/m wall) raises V between
-    # some samples in contact. The bounds are empirical with a margin of 2 and 27 over what this
-    # run shows (5.1e-4 V(0) per sample, 3.7e-7 V(0) above V(0)); they catch a wrong V (a
+    # some samples in contact. The bounds are empirical with a margin of 2 and 11 over what this
+    # run shows (5.1e-4 V(0) per sample, 9e-7 V(0) above V(0)); they catch a wrong V (a
     # sign or a missing term gives increases of order V(0)), and the next check shows the cause.
     assert 0 < tr.max_increase < 1e-3 * tr.V[0]
     assert tr.max_rise < 1e-5 * tr.V[0]
