@@ -132,6 +132,35 @@ def _best(fn, repeats: int) -> float:
     return min(times)
 
 
+def single_stages(sc, repeats: int) -> dict[str, float]:
+    """ms of one ``simulate(sc, record=False)`` split by stage (min over repeats): the kernel
+    call itself, the equilibrium solve (17) (or the wall frame's St_j = 0), and the rest
+    (checks, argument arrays, the result object)."""
+    from fpc_verify.sim.metrics import equilibrium
+
+    mod = _sim.kernel(sc.robot)
+    m = sc.robot.m
+    S = _sim._scalars(sc, "estimator", _sim.SimOptions(), _sim._kinds(sc.gains))
+    TQ = np.array(
+        [[float(t) for t in sc.robot.T], [w[0] for w in sc.workspace], [w[1] for w in sc.workspace]]
+    )
+    P = _sim.parameter_values(sc.robot)[None]
+    seeds = np.array([sc.sensors.seed % 2**64], dtype=np.uint64)
+    args = (
+        _sim.gain_array(sc.gains)[None],
+        np.asarray(sc.q0, dtype=float)[None],
+        np.zeros((1, sc.robot.n)),
+        np.zeros((1, m)),
+        P,
+        seeds,
+    )
+    shared = (_sim._env_arrays(sc, m), TQ, S)
+    kern = _best(lambda: _sim._run(mod, args, shared, 0, 1), repeats)
+    eq = _best(lambda: equilibrium(sc), repeats)
+    total = _best(lambda: simulate(sc, record=False), repeats)
+    return {"total": total * 1e3, "kernel": kern * 1e3, "equilibrium": eq * 1e3}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
@@ -169,6 +198,12 @@ def main(argv=None) -> int:
         simulate(sc, record=False)
         times.append(time.perf_counter() - t)
     single_ms = min(times) * 1e3 * per10
+    stages = single_stages(sc, args.repeats)
+    wall_sc = load_scenario(
+        ROOT / "robots" / "scara_wall.toml", [f"simulation.duration={args.duration}"]
+    )
+    simulate(wall_sc, record=False)
+    wall_stages = single_stages(wall_sc, args.repeats)
 
     B = args.batch
     seeds = list(range(B))
@@ -202,6 +237,8 @@ def main(argv=None) -> int:
                 {
                     "baseline_ms": baseline_ms,
                     "single_ms": single_ms,
+                    "single_stages_ms": stages,
+                    "single_wall_frame_stages_ms": wall_stages,
                     "batch_ms": batch_ms,
                     "batch_size": B,
                     "batch_threads2_ms": batch2_ms,
@@ -258,6 +295,15 @@ def main(argv=None) -> int:
         f"threads={threads} / threads=1 speed-up of the batch: {batch_ms / batch2_ms:.2f}x "
         f"(target >= 1.8x on 2 idle cores)"
     )
+    for name, st in (
+        ("world frame, scara_experiment", stages),
+        ("wall frame, scara_wall", wall_stages),
+    ):
+        print(
+            f"one run ({name}), {sc.duration:g} s simulated: {st['total']:.2f} ms = kernel "
+            f"{st['kernel']:.2f} ms + equilibrium {st['equilibrium']:.2f} ms + the rest "
+            f"{st['total'] - st['kernel'] - st['equilibrium']:.2f} ms (checks, arrays, result)"
+        )
     print(
         f"single-run median {statistics.median(times) * 1e3 * per10:.2f} ms "
         f"(timings on a shared machine vary; the min is the least disturbed)"

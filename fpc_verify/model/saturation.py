@@ -249,6 +249,21 @@ def numpy_sigma(kind: str):
     return _NUMPY[kind]
 
 
+_SCALAR: dict[str, object] = {}
+
+
+def scalar_sigma(kind: str):
+    """``f(z, L, M)`` for Python floats, compiled from :func:`scalar_source` (the same sympy
+    definition; ``math`` only): ~300x faster than :func:`numpy_sigma` on a scalar."""
+    if kind not in _SCALAR:
+        import math
+
+        ns = {"math": math}
+        exec(compile(scalar_source(kind, "f"), f"<sigma {kind}>", "exec"), ns)  # sympy's text
+        _SCALAR[kind] = ns["f"]
+    return _SCALAR[kind]
+
+
 def scalar_source(kind: str, name: str) -> str:
     """Python source of ``def name(x, L, M)`` (``math`` only, no numpy) generated from
     :func:`sigma_expr`: what a compiled (e.g. numba) kernel inlines, so that the simulator runs

@@ -95,11 +95,11 @@ def numeric(scenario, gains: dict | None = None) -> NumericEquilibrium | None:
     componentwise, and d solves the increasing d + n.(x*(d) - p) = 0. ``None`` when s_P cannot
     balance s_F (|s_F| reaches M_P). :func:`locate` proves the spring's root in ball arithmetic.
     """
-    from fpc_verify.model.saturation import numpy_sigma, sigma_inverse
+    from fpc_verify.model.saturation import scalar_sigma, sigma_inverse
 
     g = _gain_rows(scenario, gains)
     kind = scenario.gains.saturation
-    sat = {t: numpy_sigma(kind[t]) for t in "PF"}
+    sat = {t: scalar_sigma(kind[t]) for t in "PF"}  # floats in a loop: numpy's call costs 40 us
     f_d, x_d = list(scenario.targets.f_d_eq1), list(scenario.targets.x_d)
     env, m = scenario.environment, len(x_d)
     bound = [math.inf] * m if env.force_bound is None else list(env.force_bound)

@@ -27,14 +27,16 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from fpc_verify.model.saturation import numpy_sigma
+from fpc_verify.model.saturation import numpy_sigma, scalar_sigma
 
 
 def sat_value(kind: str, y, L: float, M: float):
     """sigma(y) (44)-(46), or y for ``kind == "identity"`` (floats, vectorised)."""
-    y = np.asarray(y, dtype=float)
     if kind == "identity":
-        return y
+        return np.asarray(y, dtype=float)
+    if np.ndim(y) == 0:  # a root search calls this on floats: no numpy call overhead
+        return scalar_sigma(kind)(float(y), float(L), float(M))
+    y = np.asarray(y, dtype=float)
     return np.asarray(numpy_sigma(kind)(y, np.asarray(L, float), np.asarray(M, float)), float)
 
 
@@ -63,6 +65,9 @@ class Sat:
 
     def primitive(self, y):
         return sat_primitive(self.kind, y, self.L, self.M)
+
+    def scalar(self, y: float) -> float:
+        return y if self.kind == "identity" else scalar_sigma(self.kind)(y, self.L, self.M)
 
 
 def saturation(kind: str, L, M) -> Sat:
@@ -102,6 +107,20 @@ class Axis:
             + (g - self.psi.value(g))
         )
 
+    def st_float(self, r: float) -> float:
+        """St(r) for one float (the root search's inner loop: no numpy)."""
+        if self.env == "spring":
+            g = self.k * (r - self.c)
+        elif self.env == "wall":
+            g = max(self.k * min(r - self.c, 0.0), -self.cap)
+        else:
+            g = 0.0
+        return (
+            self.sF.scalar(self.kF * (g - self.fd))
+            + self.sP.scalar(self.kP * (r - self.zd))
+            + (g - self.psi.scalar(g))
+        )
+
     def _contact(self, y):
         force = self.sF.primitive(self.kF * (y - self.fd)) - self.sF.primitive(-self.kF * self.fd)
         return force / (self.k * self.kF) + (0.5 * y * y - self.psi.primitive(y)) / self.k
@@ -121,14 +140,15 @@ class Axis:
     def root(self, lo: float = -50.0, hi: float = 50.0) -> float | None:
         """z* with St(z*) = 0 (St increasing), by bisection to the last bits; None if St has
         no sign change on [lo, hi] (e.g. s_P cannot balance s_F on a free axis)."""
-        if not (self.st(lo) < 0 < self.st(hi)):
+        st = self.st_float
+        if not (st(lo) < 0 < st(hi)):
             return None
         a, b = lo, hi
         for _ in range(200):
             mid = 0.5 * (a + b)
             if mid in (a, b):
                 break
-            if self.st(mid) < 0:
+            if st(mid) < 0:
                 a = mid
             else:
                 b = mid

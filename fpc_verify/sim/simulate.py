@@ -377,7 +377,13 @@ def _threads(fn, threads: int):
         old = numba.get_num_threads()
         numba.set_num_threads(threads)
         try:
-            return fn(*args)
+            if threads == 1:
+                return fn(*args)
+            # dynamic scheduling, one chunk of lanes at a time: on a shared machine a thread
+            # that gets less CPU takes fewer chunks instead of holding up the whole batch
+            # (numba's default splits the chunks into equal static blocks)
+            with numba.parallel_chunksize(1):
+                return fn(*args)
         finally:
             numba.set_num_threads(old)
 
