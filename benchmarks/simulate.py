@@ -133,32 +133,45 @@ def _best(fn, repeats: int) -> float:
 
 
 def single_stages(sc, repeats: int) -> dict[str, float]:
-    """ms of one ``simulate(sc, record=False)`` split by stage (min over repeats): the kernel
-    call itself, the equilibrium solve (17) (or the wall frame's St_j = 0), and the rest
-    (checks, argument arrays, the result object)."""
+    """ms of one ``simulate(sc, record=False)`` split by stage, each stage timed inside the same
+    repeat (min over repeats, per stage): the checks and argument arrays, the kernel call, the
+    equilibrium (17) (or the wall frame's St_j(z*) = 0), the result object. Mirrors the body
+    of :func:`fpc_verify.sim.simulate.simulate`."""
     from fpc_verify.sim.metrics import equilibrium
 
-    mod = _sim.kernel(sc.robot)
-    m = sc.robot.m
-    S = _sim._scalars(sc, "estimator", _sim.SimOptions(), _sim._kinds(sc.gains))
-    TQ = np.array(
-        [[float(t) for t in sc.robot.T], [w[0] for w in sc.workspace], [w[1] for w in sc.workspace]]
-    )
-    P = _sim.parameter_values(sc.robot)[None]
-    seeds = np.array([sc.sensors.seed % 2**64], dtype=np.uint64)
-    args = (
-        _sim.gain_array(sc.gains)[None],
-        np.asarray(sc.q0, dtype=float)[None],
-        np.zeros((1, sc.robot.n)),
-        np.zeros((1, m)),
-        P,
-        seeds,
-    )
-    shared = (_sim._env_arrays(sc, m), TQ, S)
-    kern = _best(lambda: _sim._run(mod, args, shared, 0, 1), repeats)
-    eq = _best(lambda: equilibrium(sc), repeats)
-    total = _best(lambda: simulate(sc, record=False), repeats)
-    return {"total": total * 1e3, "kernel": kern * 1e3, "equilibrium": eq * 1e3}
+    n, m = sc.robot.n, sc.robot.m
+    acc: dict[str, list[float]] = {}
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        q0 = np.asarray(sc.q0, dtype=float)
+        _sim._check(sc, "estimator", q0)
+        mod = _sim.kernel(sc.robot)
+        S = _sim._scalars(sc, "estimator", _sim.SimOptions(), _sim._kinds(sc.gains))
+        TQ = np.array(
+            [
+                [float(t) for t in sc.robot.T],
+                [w[0] for w in sc.workspace],
+                [w[1] for w in sc.workspace],
+            ]
+        )
+        P = _sim.parameter_values(sc.robot)[None]
+        _sim._check_start(mod, sc, q0, P)
+        seeds = np.array([sc.sensors.seed % 2**64], dtype=np.uint64)
+        G = _sim.gain_array(sc.gains)[None]
+        args = (G, q0[None], np.zeros((1, n)), np.zeros((1, m)), P, seeds)
+        shared = (_sim._env_arrays(sc, m), TQ, S)
+        t1 = time.perf_counter()
+        out, fin, _ = _sim._run(mod, args, shared, 0, 1)
+        t2 = time.perf_counter()
+        eq = equilibrium(sc)
+        t3 = time.perf_counter()
+        _sim._result(sc, "estimator", out[0], fin[0], eq, None)
+        t4 = time.perf_counter()
+        for k, v in (("setup", t1 - t0), ("kernel", t2 - t1), ("equilibrium", t3 - t2)):
+            acc.setdefault(k, []).append(v * 1e3)
+        acc.setdefault("result", []).append((t4 - t3) * 1e3)
+        acc.setdefault("total", []).append((t4 - t0) * 1e3)
+    return {k: min(v) for k, v in acc.items()}
 
 
 def main(argv=None) -> int:
@@ -300,9 +313,9 @@ def main(argv=None) -> int:
         ("wall frame, scara_wall", wall_stages),
     ):
         print(
-            f"one run ({name}), {sc.duration:g} s simulated: {st['total']:.2f} ms = kernel "
-            f"{st['kernel']:.2f} ms + equilibrium {st['equilibrium']:.2f} ms + the rest "
-            f"{st['total'] - st['kernel'] - st['equilibrium']:.2f} ms (checks, arrays, result)"
+            f"one run ({name}), {sc.duration:g} s simulated, stages (min each): kernel "
+            f"{st['kernel']:.2f} ms, equilibrium {st['equilibrium']:.2f} ms, checks and "
+            f"arrays {st['setup']:.2f} ms, result {st['result']:.2f} ms; total {st['total']:.2f} ms"
         )
     print(
         f"single-run median {statistics.median(times) * 1e3 * per10:.2f} ms "
