@@ -18,6 +18,11 @@ Modelling choices (each names the equation it implements; see ``docs/simulation.
   so the estimate (10) starts at 0 (the robot starts at rest).
 * Backward difference: v_k = (x_k - x_{k-1}) / T_s, v_0 = 0.
 * g_x = J^-T g (3) at the measured q; u = J^T u_x (Assumption 4); no computation delay.
+* ``frame = "wall"`` (Proposition 1''): (7), (9), (10) act on z = R x with R =
+  ``scenario.wall_rotation()`` (rows t, n), the measured force R f, targets z_d = R x_d and
+  f_dz = R f_d, gains per wall-frame axis; u_x = R^T u_z + g_x. The world frame never multiplies
+  by the identity: its runs are bit for bit those of the paper's (7). ``velocity``/``v_bd`` and
+  ``theta0`` are in the controller's frame.
 * Encoders: q_meas = Delta round(q / Delta) + w, Delta = 2 pi / counts; w, the force noise:
   seeded white Gaussian noise (splitmix64 + Box-Muller inside the kernel).
 """
