@@ -93,19 +93,8 @@ def sat_s(z, L, Mx):
 G_KP, G_KF, G_KD, G_A, G_B = 0, 1, 2, 3, 4
 G_MP, G_LP, G_MF, G_LF, G_MD, G_LD, G_ME, G_LE = 5, 6, 7, 8, 9, 10, 11, 12
 G_LEN = 13
-E_XD, E_FD, E_PT, E_NRM, E_KE, E_XE, E_FB, E_KINV, E_ZD, E_FZD, E_R = (
-    0,
-    1,
-    2,
-    3,
-    4,
-    5,
-    6,
-    7,
-    8,
-    9,
-    10,
-)
+E_XD, E_FD, E_PT, E_NRM, E_KE, E_XE, E_FB, E_KINV = 0, 1, 2, 3, 4, 5, 6, 7
+E_ZD, E_FZD, E_R = 8, 9, 10  # controller-frame targets z_d, f_dz, then the M rows of R
 E_LEN = E_R + M
 T_T, T_LO, T_HI = 0, 1, 2
 S_TS, S_SUB, S_K, S_ENV, S_STIFF, S_DAMP, S_ENC, S_PNOISE, S_FNOISE = 0, 1, 2, 3, 4, 5, 6, 7, 8
