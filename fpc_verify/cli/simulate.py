@@ -183,8 +183,11 @@ def lyapunov(sc, res: SimulationResult) -> tuple[object | None, dict]:
 
     sid = ly.statement(sc)
     if sid is None:
-        why = "world-frame gains on a plane: not covered by Propositions 1'/1'' (no V exists)"
+        why = "world-frame gains on a plane: not covered by Propositions 1'/1'' (no V of their family exists)"
         return None, {"statement_id": None, "note": why}
+    if res.controller != "estimator":
+        why = f"V of Proposition {sid} is about the loop with the estimator (9)-(10)"
+        return None, {"statement_id": sid, "note": why}
     tr = ly.trace(sc, res.trajectory) if res.trajectory is not None else None
     if tr is None:
         return None, {"statement_id": sid, "note": "St_j has no root: V is undefined"}
@@ -193,6 +196,8 @@ def lyapunov(sc, res: SimulationResult) -> tuple[object | None, dict]:
         f"V of Proposition {sid} is non-increasing only for the continuous-time loop; any "
         f"increase here comes from the sampled loop's discretisation: {discretisation(sc)}"
     )
+    if sc.environment.force_bound is not None:
+        d["note"] += "; the environment's force bound (5) is simulated but is not part of V"
     return tr, d
 
 
