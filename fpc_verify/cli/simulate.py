@@ -183,7 +183,10 @@ def lyapunov(sc, res: SimulationResult) -> tuple[object | None, dict]:
 
     sid = ly.statement(sc)
     if sid is None:
-        why = "world-frame gains on a plane: not covered by Propositions 1'/1'' (no V of their family exists)"
+        why = (
+            "world-frame gains on a plane: not covered by Propositions 1'/1'' "
+            "(no V of their family exists)"
+        )
         return None, {"statement_id": None, "note": why}
     if res.controller != "estimator":
         why = f"V of Proposition {sid} is about the loop with the estimator (9)-(10)"
