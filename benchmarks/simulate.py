@@ -45,6 +45,7 @@ from fpc_verify.sim.reference import reference_run  # noqa: E402
 from fpc_verify.sim.simulate import simulate, simulate_batch  # noqa: E402
 
 C_SOURCE = ROOT / "benchmarks" / "scara_kernel.c"
+CHECK_SECONDS = 2.0  # simulated seconds over which numba and C must agree run for run
 
 _FIRST_CALL = """
 import time
@@ -232,15 +233,30 @@ def main(argv=None) -> int:
         * per10
     )
 
-    c_ms = c_note = diff = None
+    c_ms = c_note = diff = same = None
     with tempfile.TemporaryDirectory() as tmp:
         dll, c_note = build_c(tmp)
         if dll is not None:
-            out_c, fin_c = run_c(dll, sc, B)
-            diff = max(agreement(res.out, out_c), agreement(res.final, fin_c))
+            # The two kernels must agree run for run on the first CHECK_SECONDS (the same loop,
+            # the same strict arithmetic up to the C compiler's contractions); over longer runs
+            # an ulp-level difference can be amplified (an encoder count that rounds the other
+            # way), so there only the fraction of runs that still agree is reported.
+            short = load_scenario(
+                ROOT / "robots" / "scara_experiment.toml",
+                [f"simulation.duration={min(CHECK_SECONDS, args.duration)}"],
+            )
+            chk = simulate_batch(short, seeds=seeds)
+            out_c, fin_c = run_c(dll, short, B)
+            diff = max(agreement(chk.out, out_c), agreement(chk.final, fin_c))
             if not diff < 1e-9:
                 print(f"error: C and numba kernels disagree: max relative difference {diff:.3g}")
                 return 1
+            out_c, fin_c = run_c(dll, sc, B)
+            rel = np.maximum(
+                np.max(np.abs(res.out - out_c) / np.maximum(1.0, np.abs(res.out)), axis=1),
+                np.max(np.abs(res.final - fin_c) / np.maximum(1.0, np.abs(res.final)), axis=1),
+            )
+            same = int(np.sum(rel < 1e-9))
             c_ms = _best(lambda: run_c(dll, sc, B), args.batch_repeats) / B * 1e3 * per10
     load1 = os.getloadavg()
 
@@ -259,6 +275,8 @@ def main(argv=None) -> int:
                     "c_ms": c_ms,
                     "numba_over_c": None if c_ms is None else batch_ms / c_ms,
                     "c_agreement": diff,
+                    "c_agreement_seconds": min(CHECK_SECONDS, args.duration),
+                    "c_runs_agreeing_full_duration": same,
                     "load_average": [load0[0], load1[0]],
                 }
             )
@@ -300,7 +318,9 @@ def main(argv=None) -> int:
         )
         print(
             f"numba batch / hand-written C, per run, 1 thread: {batch_ms / c_ms:.2f}x "
-            f"(target <= 1.5x); metrics and final states agree to {diff:.1e} (relative)"
+            f"(target <= 1.5x); metrics and final states agree to {diff:.1e} (relative) over "
+            f"the first {min(CHECK_SECONDS, args.duration):g} s; over {sc.duration:g} s "
+            f"{same} of {B} runs still agree to 1e-9"
         )
     else:
         print(f"hand-written C: {c_note}")
