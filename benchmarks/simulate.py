@@ -10,7 +10,8 @@ samples, 4 RK4 substeps, encoder quantisation and force noise) for
 * hand-written C: ``benchmarks/scara_kernel.c``, the same loop written by hand in
   structure-of-arrays C, built here with ``cc -O3 -march=native -fno-trapping-math`` and
   called through ctypes on the same inputs (one thread); the two kernels' metrics and final
-  states must agree to 1e-9 (relative) or the benchmark fails; skipped with a message where no
+  states must agree to 1e-9 (relative) over the first 2 simulated seconds or the benchmark
+  fails (over 10 s it prints how many runs still agree); skipped with a message where no
   compiler exists;
 * threads: the batch with ``threads=2`` against ``threads=1``, wall time.
 
@@ -239,8 +240,9 @@ def main(argv=None) -> int:
         if dll is not None:
             # The two kernels must agree run for run on the first CHECK_SECONDS (the same loop,
             # the same strict arithmetic up to the C compiler's contractions); over longer runs
-            # an ulp-level difference can be amplified (an encoder count that rounds the other
-            # way), so there only the fraction of runs that still agree is reported.
+            # an ulp-level difference can be amplified (e.g. by an encoder count that rounds the
+            # other way; not traced to one cause), so there only the runs that still agree are
+            # counted. Seen on main too (4be605e): 10-s runs differ by up to 3e-2 for some seeds.
             short = load_scenario(
                 ROOT / "robots" / "scara_experiment.toml",
                 [f"simulation.duration={min(CHECK_SECONDS, args.duration)}"],
