@@ -471,8 +471,9 @@ def simulate_batch(
         (B, n) initial joint velocities, rad/s; default: 0 (at rest).
     theta0
         (B, m) initial velocity estimate theta(0) of (10), the estimator's state in the closed
-        loop (13); the filter state of (9) starts at theta_c(0) = theta(0) - B x_bar(0), with
-        x_bar(0) from the first measurement. Default: 0. (The backward difference ignores it:
+        loop (13), in the controller's frame (per wall-frame axis t, n when
+        ``frame = "wall"``); the filter state of (9) starts at theta_c(0) = theta(0) - B x_bar(0),
+        with x_bar(0) from the first measurement. Default: 0. (The backward difference ignores it:
         its first velocity is 0.)
     params
         (B, P) robot parameter values (SI) in :func:`parameter_names` order; default: the robot
