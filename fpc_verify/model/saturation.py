@@ -249,19 +249,14 @@ def numpy_sigma(kind: str):
     return _NUMPY[kind]
 
 
-_SCALAR: dict[str, object] = {}
+_SCALAR: dict[str, dict] = {}
 
 
 def scalar_sigma(kind: str):
-    """``f(z, L, M)`` for Python floats, compiled from :func:`scalar_source` (the same sympy
-    definition; ``math`` only): ~300x faster than :func:`numpy_sigma` on a scalar."""
+    """``f(z, L, M)`` on floats, compiled from :func:`scalar_source`: 300x numpy's scalar call."""
     if kind not in _SCALAR:
-        import math
-
-        ns = {"math": math}
-        exec(compile(scalar_source(kind, "f"), f"<sigma {kind}>", "exec"), ns)  # sympy's text
-        _SCALAR[kind] = ns["f"]
-    return _SCALAR[kind]
+        exec(scalar_source(kind, "f"), _SCALAR.setdefault(kind, {"math": __import__("math")}))
+    return _SCALAR[kind]["f"]
 
 
 def scalar_source(kind: str, name: str) -> str:
