@@ -192,7 +192,7 @@ def make_saturation(
 #: In :mod:`fpc_verify.model.saturation_forms` (float forms, user expressions, the piecewise
 #: splitter, the bump counterexample): what certify and recheck do not need.
 _FORMS = ("Piece", "UnsupportedStructure", "decompose", "numpy_sigma", "scalar_source",
-          "sigma_inverse", "from_expression", "BumpSaturation")  # fmt: skip
+          "scalar_sigma", "sigma_inverse", "from_expression", "BumpSaturation")  # fmt: skip
 
 
 def __getattr__(name: str):

@@ -106,6 +106,17 @@ def numpy_sigma(kind: str):
     return _NUMPY[kind]
 
 
+_SCALAR: dict[str, dict] = {}
+
+
+def scalar_sigma(kind: str):
+    """``f(z, L, M)`` on floats, compiled from :func:`scalar_source`: 300x numpy's scalar call."""
+    if kind not in _SCALAR:
+        ns = _SCALAR.setdefault(kind, {"math": __import__("math")})
+        exec(scalar_source(kind, "f"), ns)  # noqa: S102 - generated from sympy, not user text
+    return _SCALAR[kind]["f"]
+
+
 def scalar_source(kind: str, name: str) -> str:
     """Python source of ``def name(x, L, M)`` (``math`` only, no numpy) generated from
     :func:`sigma_expr`: what a compiled (e.g. numba) kernel inlines, so that the simulator runs

@@ -18,6 +18,11 @@ Modelling choices (each names the equation it implements; see ``docs/simulation.
   so the estimate (10) starts at 0 (the robot starts at rest).
 * Backward difference: v_k = (x_k - x_{k-1}) / T_s, v_0 = 0.
 * g_x = J^-T g (3) at the measured q; u = J^T u_x (Assumption 4); no computation delay.
+* ``frame = "wall"`` (Proposition 1''): (7), (9), (10) act on z = R x with R =
+  ``scenario.wall_rotation()`` (rows t, n), the measured force R f, targets z_d = R x_d and
+  f_dz = R f_d, gains per wall-frame axis; u_x = R^T u_z + g_x. The world frame never multiplies
+  by the identity: its runs are bit for bit those of the paper's (7). ``velocity``/``v_bd`` and
+  ``theta0`` are in the controller's frame.
 * Encoders: q_meas = Delta round(q / Delta) + w, Delta = 2 pi / counts; w, the force noise:
   seeded white Gaussian noise (splitmix64 + Box-Muller inside the kernel).
 """
@@ -170,11 +175,23 @@ def _kinds(g: Gains) -> tuple[int, int, int, int]:
     return tuple(0 if g.saturation[t] == "sigma_h" else 1 for t in "PFDE")
 
 
+def frame_targets(sc: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(R, z_d, f_dz) of the controller's frame: R = ``sc.wall_rotation()`` (rows t, n),
+    z_d = R x_d, f_dz = R f_d (f_d as ``targets.f_d_eq1``). World frame: the identity and the
+    targets themselves (copied, never multiplied, so that loop is exactly the paper's (7))."""
+    x_d, f_d = np.asarray(sc.targets.x_d, float), np.asarray(sc.targets.f_d_eq1, float)
+    R = np.asarray(sc.wall_rotation(), dtype=float)
+    if sc.frame != "wall":
+        return R, x_d.copy(), f_d.copy()
+    return R, R @ x_d, R @ f_d
+
+
 def _env_arrays(sc: Scenario, m: int) -> np.ndarray:
     env = sc.environment
-    E = np.zeros((8, m))
+    E = np.zeros((10 + m, m))
     E[0] = sc.targets.x_d
     E[1] = sc.targets.f_d_eq1
+    E[10:], E[8], E[9] = frame_targets(sc)
     E[6] = np.inf if env.force_bound is None else env.force_bound
     if env.kind == "plane":
         E[2], E[3] = env.point, env.normal
@@ -208,6 +225,7 @@ def _scalars(sc: Scenario, controller: str, opts: SimOptions, kinds) -> np.ndarr
             opts.singular_tol,
             opts.eps,
             opts.max_speed,
+            1.0 if sc.frame == "wall" else 0.0,
         ],
         dtype=float,
     )
@@ -364,7 +382,13 @@ def _threads(fn, threads: int):
         old = numba.get_num_threads()
         numba.set_num_threads(threads)
         try:
-            return fn(*args)
+            if threads == 1:
+                return fn(*args)
+            # dynamic scheduling, one chunk of lanes at a time: on a shared machine a thread
+            # that gets less CPU takes fewer chunks instead of holding up the whole batch
+            # (numba's default splits the chunks into equal static blocks)
+            with numba.parallel_chunksize(1):
+                return fn(*args)
         finally:
             numba.set_num_threads(old)
 
@@ -447,8 +471,9 @@ def simulate_batch(
         (B, n) initial joint velocities, rad/s; default: 0 (at rest).
     theta0
         (B, m) initial velocity estimate theta(0) of (10), the estimator's state in the closed
-        loop (13); the filter state of (9) starts at theta_c(0) = theta(0) - B x_bar(0), with
-        x_bar(0) from the first measurement. Default: 0. (The backward difference ignores it:
+        loop (13), in the controller's frame (per wall-frame axis t, n when
+        ``frame = "wall"``); the filter state of (9) starts at theta_c(0) = theta(0) - B x_bar(0),
+        with x_bar(0) from the first measurement. Default: 0. (The backward difference ignores it:
         its first velocity is 0.)
     params
         (B, P) robot parameter values (SI) in :func:`parameter_names` order; default: the robot
