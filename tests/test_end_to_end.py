@@ -65,21 +65,3 @@ def test_spring_scenario_end_to_end():
     r = evaluate(sc, "spring", 20.0)
     assert r.status == CITED, r.evidence
     assert r.statement_id == "1'"
-
-
-def test_storage_for_plots_is_the_certificate_V():
-    """storage(sc)(q, theta) is V's potential part: V0 at the start, 0 at q*, >= 0 in W, and
-    W(theta) > 0 off theta = 0 (what simulate plots as V(t) beside l*)."""
-    from fpc_verify.paper.end_to_end import storage
-
-    sc = load_scenario(ROBOTS / "scara_wall.toml")
-    r = evaluate(sc, "wall", 20.0)
-    f = storage(sc)
-    assert f(sc.q0, [0.0, 0.0]) <= r.V0_upper <= f(sc.q0, [0.0, 0.0]) + 1e-12
-    q_star = [0.5 * (a + b) for a, b in r.q_star]
-    assert abs(f(q_star, [0.0, 0.0])) < 1e-5
-    assert f(sc.q0, [0.01, -0.02]) > f(sc.q0, [0.0, 0.0])
-    rng = np.random.default_rng(1)
-    for _ in range(20):
-        q = [rng.uniform(a, b) for a, b in sc.workspace]
-        assert f(q, [0.0, 0.0]) >= -1e-9

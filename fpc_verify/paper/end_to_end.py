@@ -269,39 +269,3 @@ def evaluate(
         obstructions=obstructions,
         checks=checks,
     )
-
-
-def storage(sc, frame: str | None = None):
-    """The certificate's V without its kinetic part, as a float function for plots (issue 11,
-    point 6): ``f(q, theta) = U(z(q)) - U* + W(theta)``, so that along a run
-
-        V(t) = 1/2 qdot^T H(q) qdot + f(q, theta)
-
-    is the V whose sublevel set {V < l*(W)} the end-to-end statement uses (theta the filter
-    state (9)-(10) per task axis of the controller's frame: wall frame for 1''). Each value is
-    the midpoint of a ball-arithmetic enclosure: a plotting aid, not a bound.
-    """
-    frame = frame or ("spring" if sc.environment.kind == "spring" else "wall")
-    g = sc.gains
-    with ctx.workprec(PREC):
-        if frame == "wall":
-            axes = ls.wall_axes(sc)
-            _, z_pt = ls.wall_maps(sc.robot, sc.environment.normal)
-        else:
-            axes = ls.spring_axes(sc)
-            _, z_pt = ls.world_maps(sc.robot)
-        zs = [ax.root(-50.0, 50.0) for ax in axes]
-        if any(z is None for z in zs):
-            raise ValueError("no certified root of St_j: the storage has no minimum")
-        L_D = g.L_D if g.L_D is not None else g.M_D
-        sD = [ls.saturation(g.saturation["D"], L_D[j], g.M_D[j]) for j in range(sc.m)]
-        kD = [ball(v) for v in g.K_D]
-        b = [ball(v) for v in g.B]
-
-    def f(q, theta) -> float:
-        with ctx.workprec(PREC):
-            u = ls.u_minus_ustar(axes, z_pt, zs, [float(v) for v in q])
-            w = ls.filter_storage(sD, kD, b, [arb(float(t)) for t in theta])
-            return float((u + w).mid())
-
-    return f
