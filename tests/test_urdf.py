@@ -242,7 +242,10 @@ def test_exact_rpy(tmp_path):
     tip0 = sp.Matrix([0, -sp.Rational(26, 100), 0]) + R * sp.Matrix([0, -sp.Rational(26, 100), 0])
     # exact expressions, compared to 40 digits (their forms differ)
     assert max(abs(e) for e in (x - tip0).evalf(40)) < 1e-38
-    assert sp.Rational(1, 5) in {a.args[0] for a in r.x.atoms(sp.cos)}
+    # the constant angles stay exact inside the arguments (e.g. cos(q2 + 1/5)), never floats
+    args = [a.args[0] for a in r.x.atoms(sp.cos, sp.sin)]
+    assert any(sp.Rational(1, 5) in sp.Add.make_args(a) for a in args)
+    assert not r.x.atoms(sp.Float)
 
 
 @pytest.mark.parametrize("name", ["pelican_urdf_spring.toml", "puma560_3_urdf_spring.toml"])

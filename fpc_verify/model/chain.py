@@ -20,7 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import sympy as sp
-from sympy.simplify.fu import TR8
+
+from fpc_verify.model.fourier import Basis, Trig, TrigMatrix
 
 from fpc_verify.errors import InputError
 
@@ -111,27 +112,6 @@ def zyx_angles(R: sp.Matrix) -> dict[str, sp.Expr]:
     }
 
 
-def _simp(e: sp.Expr) -> sp.Expr:
-    """A short form: products of sines and cosines of q turned into sums (fu's TR8).
-
-    sin/cos of constant angles (a URDF's rpy) are held as atoms meanwhile: TR8 on them is slow
-    and gains nothing.
-    """
-    e = sp.expand(e)
-    angles = {a.args[0] for a in e.atoms(sp.sin, sp.cos) if a.args[0].is_number}
-    if not angles:
-        return sp.expand(TR8(e))
-    consts = {}
-    for c in angles:
-        consts[sp.sin(c)], consts[sp.cos(c)] = sp.Dummy(), sp.Dummy()
-    e = sp.expand(TR8(e.xreplace(consts)))
-    for c in angles:  # sin(c)^2 = 1 - cos(c)^2: polynomial remainder in the sine's dummy
-        ds, dc = consts[sp.sin(c)], consts[sp.cos(c)]
-        if e.has(ds):
-            e = sp.expand(sp.rem(sp.Poly(e, ds), sp.Poly(ds**2 + dc**2 - 1, ds)).as_expr())
-    return e.xreplace({d: a for a, d in consts.items()})
-
-
 def chain_model(
     joints: list[ChainJoint],
     q: tuple[sp.Symbol, ...],
@@ -143,6 +123,11 @@ def chain_model(
     rotor: list[sp.Expr] | None = None,
 ):
     """x(q), H(q), g(q) and the tip's rotation of a serial chain (module docstring).
+
+    Computed in exact Fourier form (:mod:`fpc_verify.model.fourier`): every product of sines
+    and cosines is linearised as it is formed, constant angles (a URDF's ``rpy``, a DH offset)
+    stay inside the arguments exactly as written, and each entry comes back to sympy once as a
+    flat sum of ``c * cos(k . q + phi)`` / ``c * sin(k . q + phi)``.
 
     Parameters
     ----------
@@ -160,44 +145,74 @@ def chain_model(
         Reflected rotor inertias G_i^2 I_m,i added to H's diagonal.
     """
     n = len(q)
-    T = sp.eye(4) if base is None else base
-    axes, frames = [], []
-    for joint, qi in zip(joints, q, strict=True):
-        Tj = T * joint.pre
-        axes.append(Tj[:3, :3] * joint.axis)
-        T = Tj * motion(joint, qi) * joint.post
-        frames.append(T)
-    H = sp.zeros(n, n)
-    U = sp.Integer(0)
+    base = sp.eye(4) if base is None else base
+    tool = sp.eye(4) if tool is None else tool
+    moves = [motion(j, qi) for j, qi in zip(joints, q, strict=True)]
+    rotor = [sp.Integer(0)] * n if rotor is None else list(rotor)
+    given = [base, tool, g0, sp.Matrix(rotor), *moves]
+    for j in joints:
+        given += [j.pre, j.post, j.axis]
     for b in bodies:
-        Tb = frames[b.frame] * b.X
-        R = Tb[:3, :3]
-        p_c = (Tb * sp.Matrix([*b.com, 1]))[:3, 0].applyfunc(_simp)
-        Jv = p_c.jacobian(q)
-        Jw = sp.zeros(3, n)
-        for j in range(b.frame + 1):
-            if joints[j].kind == "revolute":
-                Jw[:, j] = axes[j]
-        Rw = (R.T * Jw).applyfunc(_simp)  # body-frame angular-velocity Jacobian
-        # simplified body by body: TR8 on one body's terms is far cheaper than on their sum
-        H += (b.mass * Jv.T * Jv).applyfunc(_simp) + (Rw.T * b.inertia * Rw).applyfunc(_simp)
-        U += -b.mass * (g0.T * p_c)[0, 0]
-    if rotor is not None:
-        H += sp.diag(*rotor)
-    T_tip = T if tool is None else T * tool
-    coords = {a: T_tip[k, 3] for a, k in AXES.items()}
+        given += [b.X, b.com, b.inertia, sp.Matrix([b.mass])]
+    basis = Basis.for_expressions((e for M in given for e in M), angles=q)
+    conv = lambda M: TrigMatrix.convert(basis, M)  # noqa: E731
+    zero = Trig(basis)
+
+    T = conv(base)
+    axes, frames = [], []
+    for joint, M in zip(joints, moves, strict=True):
+        Tj = T * conv(joint.pre)
+        axes.append(Tj.block(0, 3, 0, 3) * conv(joint.axis))
+        T = Tj * conv(M) * conv(joint.post)
+        frames.append(T)
+    H = [[zero for _ in range(n)] for _ in range(n)]
+    U = zero
+    g0_t = conv(g0)
+    for b in bodies:
+        Tb = frames[b.frame] * conv(b.X)
+        p_c = (Tb * conv(sp.Matrix([*b.com, 1]))).block(0, 3, 0, 1)
+        Jv = TrigMatrix([[p_c[k, 0].diff(qj) for qj in q] for k in range(3)])
+        Jw = TrigMatrix(
+            [
+                [
+                    axes[j][k, 0] if j <= b.frame and joints[j].kind == "revolute" else zero
+                    for j in range(n)
+                ]
+                for k in range(3)
+            ]
+        )
+        Rw = Tb.block(0, 3, 0, 3).T() * Jw  # body-frame angular-velocity Jacobian
+        IRw = conv(b.inertia) * Rw
+        m = basis.domain.from_sympy(b.mass)
+        for i in range(n):
+            for j in range(i, n):
+                acc = H[i][j]
+                for k in range(3):
+                    acc = acc + (Jv[k, i] * Jv[k, j]).scale(m) + Rw[k, i] * IRw[k, j]
+                H[i][j] = acc
+        for k in range(3):
+            U = U - (g0_t[k, 0] * p_c[k, 0]).scale(m)
+    rot = [basis.convert(r) for r in rotor]
+    Hm = sp.zeros(n, n)
+    for i in range(n):
+        Hm[i, i] = (H[i][i] + rot[i]).as_expr()
+        for j in range(i + 1, n):
+            Hm[i, j] = Hm[j, i] = H[i][j].as_expr()
+    T_tip = T * conv(tool)
+    R_tip = T_tip.block(0, 3, 0, 3).as_matrix()
+    coords = {a: T_tip[k, 3].as_expr() for a, k in AXES.items()}
     if any(a in ORIENTATION for a in task):
-        R_tip = T_tip[:3, :3].applyfunc(_simp)
         coords |= zyx_angles(R_tip)
-    x = sp.Matrix([_simp(coords[a]) if a in AXES else coords[a] for a in task])
-    H = H.applyfunc(sp.expand)
-    g = sp.Matrix([_simp(sp.diff(U, qi)) for qi in q])
-    return x, H, g, T_tip[:3, :3]
+    x = sp.Matrix([coords[a] for a in task])
+    g = sp.Matrix([U.diff(qi).as_expr() for qi in q])
+    return x, Hm, g, R_tip
 
 
 def pitch_cosine_squared(R_tip: sp.Matrix) -> sp.Expr:
     """cos(pitch)^2 = 1 - R[2, 0]^2: zero exactly at the ZYX representation singularity."""
-    return _simp(1 - R_tip[2, 0] ** 2)
+    basis = Basis.for_expressions([R_tip[2, 0]])
+    r = basis.convert(R_tip[2, 0])
+    return (Trig.constant(basis, 1) - r * r).as_expr()
 
 
 def _psd(M: sp.Matrix) -> bool:
