@@ -228,6 +228,9 @@ class Trig:
             return Trig(basis, out) + Trig(basis, {k: c for k, c in d.items() if c})
         return Trig(basis, out)
 
+    def one(self) -> Trig:
+        return Trig.constant(self.basis, 1)
+
     def is_zero(self) -> bool:
         return not self.terms
 
@@ -285,6 +288,9 @@ class TrigMatrix:
     def scale(self, c) -> TrigMatrix:
         return TrigMatrix([[e.scale(c) for e in row] for row in self.rows])
 
+    def scale_trig(self, t: Trig) -> TrigMatrix:
+        return TrigMatrix([[t * e for e in row] for row in self.rows])
+
     def T(self) -> TrigMatrix:
         n, m = self.shape
         return TrigMatrix([[self.rows[i][j] for i in range(n)] for j in range(m)])
@@ -294,3 +300,39 @@ class TrigMatrix:
 
     def as_matrix(self) -> sp.Matrix:
         return sp.Matrix([[e.as_expr() for e in row] for row in self.rows])
+
+
+def determinant_and_adjugate(J: TrigMatrix) -> tuple[Trig, TrigMatrix]:
+    """det J and adj J by cofactor expansion with shared minors (exact, n <= 6 or so)."""
+    n = J.shape[0]
+    basis = J[0, 0].basis
+    memo: dict[tuple[tuple[int, ...], tuple[int, ...]], Trig] = {}
+
+    def minor(rows: tuple[int, ...], cols: tuple[int, ...]) -> Trig:
+        if not rows:
+            return Trig.constant(basis, 1)
+        key = (rows, cols)
+        if key not in memo:
+            r0, rest = rows[0], rows[1:]
+            acc = Trig(basis)
+            for k, c in enumerate(cols):
+                a = J[r0, c]
+                if a.terms:
+                    term = a * minor(rest, cols[:k] + cols[k + 1 :])
+                    acc = acc + term if k % 2 == 0 else acc - term
+            memo[key] = acc
+        return memo[key]
+
+    every = tuple(range(n))
+    det = minor(every, every)
+    # adj J [j][i] = (-1)^(i+j) * minor without row i and column j
+    adj = [
+        [
+            minor(every[:i] + every[i + 1 :], every[:j] + every[j + 1 :]).scale(
+                basis.domain.convert(-1 if (i + j) % 2 else 1)
+            )
+            for i in range(n)
+        ]
+        for j in range(n)
+    ]
+    return det, TrigMatrix(adj)

@@ -117,30 +117,77 @@ class TaskModel:
             )
 
     @cached_property
+    def _fourier(self):
+        """detJ, adj J, H_x_num, F_x_num, g_x_num and C_x_num in exact Fourier form
+        (:mod:`fpc_verify.model.fourier`), or None when x(q) is not a trigonometric polynomial
+        (ZYX angles are atan2 of one) or a coefficient has no exact domain.
+
+        Linearised as they are formed, the products stay short sums of sin/cos of integer
+        combinations of q, where expanding them in sympy takes minutes already for n = 3.
+        """
+        from fpc_verify.model.fourier import Basis, TrigMatrix, determinant_and_adjugate
+
+        jm = self.joint
+        mats = [jm.J, jm.H, jm.F, jm.g, jm.C, jm.Jdot]
+        try:
+            basis = Basis.for_expressions((e for M in mats for e in M), angles=jm.q)
+            J, H, F, g, C, Jd = (TrigMatrix.convert(basis, M) for M in mats)
+        except (ValueError, TypeError, sp.CoercionFailed, sp.PolynomialError):
+            return None
+        if basis.domain.is_EX:
+            return None
+        det, adj = determinant_and_adjugate(J)
+        adjT = adj.T()
+        Hx = adjT * H * adj
+        Hx_expr = Hx.as_matrix()
+        # C_x's numerator stays a product of short factors: expanded it is ~1e6 characters
+        Cx = det.as_expr() * (adjT * C * adj).as_matrix() - Hx_expr * (Jd * adj).as_matrix()
+        return {
+            "detJ": det.as_expr(),
+            "adjJ": adj.as_matrix(),
+            "H_x_num": Hx_expr,
+            "F_x_num": (adjT * F * adj).as_matrix(),
+            "g_x_num": (adjT * g).as_matrix(),
+            "C_x_num": Cx,
+        }
+
+    @cached_property
     def detJ(self) -> sp.Expr:
+        if self._fourier is not None:
+            return self._fourier["detJ"]
         return sp.expand(self.joint.J.det(method="berkowitz"))
 
     @cached_property
     def adjJ(self) -> sp.Matrix:
+        if self._fourier is not None:
+            return self._fourier["adjJ"]
         return self.joint.J.adjugate().applyfunc(sp.expand)
 
     @cached_property
     def H_x_num(self) -> sp.Matrix:
+        if self._fourier is not None:
+            return self._fourier["H_x_num"]
         a = self.adjJ
         return (a.T * self.joint.H * a).applyfunc(sp.expand)
 
     @cached_property
     def F_x_num(self) -> sp.Matrix:
+        if self._fourier is not None:
+            return self._fourier["F_x_num"]
         a = self.adjJ
         return (a.T * self.joint.F * a).applyfunc(sp.expand)
 
     @cached_property
     def g_x_num(self) -> sp.Matrix:
+        if self._fourier is not None:
+            return self._fourier["g_x_num"]
         return (self.adjJ.T * self.joint.g).applyfunc(sp.expand)
 
     @cached_property
     def C_x_num(self) -> sp.Matrix:
         # (J^-T C - H_x Jdot) J^-1 = [det * adj^T C adj - (adj^T H adj) Jdot adj] / det^3
+        if self._fourier is not None:
+            return self._fourier["C_x_num"]
         # Kept as a product, not expanded: expanded, the 3-DOF arm's C_x has ~1e5 operations.
         a, jm = self.adjJ, self.joint
         return self.detJ * (a.T * jm.C * a) - self.H_x_num * (jm.Jdot * a)
