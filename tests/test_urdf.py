@@ -238,14 +238,14 @@ def test_exact_rpy(tmp_path):
     r = load_robot(_write(tmp_path, text, task='"x", "y", "z"'))
     R = rpy_matrix(sp.Rational(1, 10), sp.Rational(1, 5), sp.Rational(3, 10))
     q1, q2 = r.q
-    x = r.x.subs({q1: 0, q2: 0})
+    x = r.substituted().x.subs({q1: 0, q2: 0})
     tip0 = sp.Matrix([0, -sp.Rational(26, 100), 0]) + R * sp.Matrix([0, -sp.Rational(26, 100), 0])
     # exact expressions, compared to 40 digits (their forms differ)
     assert max(abs(e) for e in (x - tip0).evalf(40)) < 1e-38
-    # the constant angles stay exact inside the arguments (e.g. cos(q2 + 1/5)), never floats
-    args = [a.args[0] for a in r.x.atoms(sp.cos, sp.sin)]
-    assert any(sp.Rational(1, 5) in sp.Add.make_args(a) for a in args)
-    assert not r.x.atoms(sp.Float)
+    # the constant angles are exact parameters (an angle each, inside the arguments), never floats
+    angles = {p.value for p in r.parameters if p.unit == "rad"}
+    assert angles == {sp.Rational(1, 10), sp.Rational(1, 5), sp.Rational(3, 10)}
+    assert not r.substituted().x.atoms(sp.Float)
 
 
 @pytest.mark.parametrize("name", ["pelican_urdf_spring.toml", "puma560_3_urdf_spring.toml"])

@@ -121,13 +121,18 @@ def chain_model(
     base: sp.Matrix | None = None,
     tool: sp.Matrix | None = None,
     rotor: list[sp.Expr] | None = None,
+    taken: set[str] = frozenset(),
 ):
-    """x(q), H(q), g(q) and the tip's rotation of a serial chain (module docstring).
+    """x(q), H(q), g(q), the tip's rotation and the constant angles of a serial chain.
 
     Computed in exact Fourier form (:mod:`fpc_verify.model.fourier`): every product of sines
     and cosines is linearised as it is formed, constant angles (a URDF's ``rpy``, a DH offset)
     stay inside the arguments exactly as written, and each entry comes back to sympy once as a
     flat sum of ``c * cos(k . q + phi)`` / ``c * sin(k . q + phi)``.
+
+    A constant angle that is not a rational multiple of pi (e.g. rpy = 1.57079632679, a joint
+    locked at 0.3 rad) becomes a parameter ``angle_c<k>`` with that exact value, so that the exact
+    identity checks see it as an angle (sin^2 + cos^2 = 1) and not as an opaque number.
 
     Parameters
     ----------
@@ -143,6 +148,13 @@ def chain_model(
         World <- frame 0 and last frame -> tool frame (identity by default).
     rotor
         Reflected rotor inertias G_i^2 I_m,i added to H's diagonal.
+    taken
+        Symbol names already in use (the ``angle_c<k>`` names avoid them).
+
+    Returns
+    -------
+    x, H, g, R_tip, phases
+        ``phases``: ``(symbol, exact value)`` of each constant angle made a parameter.
     """
     n = len(q)
     base = sp.eye(4) if base is None else base
@@ -193,19 +205,38 @@ def chain_model(
         for k in range(3):
             U = U - (g0_t[k, 0] * p_c[k, 0]).scale(m)
     rot = [basis.convert(r) for r in rotor]
+    T_tip = T * conv(tool)
+    names, phases = _phase_names(basis.angles, taken)
     Hm = sp.zeros(n, n)
     for i in range(n):
-        Hm[i, i] = (H[i][i] + rot[i]).as_expr()
+        Hm[i, i] = (H[i][i] + rot[i]).as_expr(names)
         for j in range(i + 1, n):
-            Hm[i, j] = Hm[j, i] = H[i][j].as_expr()
-    T_tip = T * conv(tool)
-    R_tip = T_tip.block(0, 3, 0, 3).as_matrix()
-    coords = {a: T_tip[k, 3].as_expr() for a, k in AXES.items()}
+            Hm[i, j] = Hm[j, i] = H[i][j].as_expr(names)
+    R_tip = T_tip.block(0, 3, 0, 3).as_matrix(names)
+    coords = {a: T_tip[k, 3].as_expr(names) for a, k in AXES.items()}
     if any(a in ORIENTATION for a in task):
         coords |= zyx_angles(R_tip)
     x = sp.Matrix([coords[a] for a in task])
-    g = sp.Matrix([U.diff(qi).as_expr() for qi in q])
-    return x, Hm, g, R_tip
+    g = sp.Matrix([U.diff(qi).as_expr(names) for qi in q])
+    return x, Hm, g, R_tip, phases
+
+
+def _phase_names(angles: list[sp.Expr], taken) -> tuple[list[sp.Expr], list]:
+    """Generators as they appear in the model: a number that is not a rational multiple of pi
+    becomes a symbol ``angle_c<k>`` (its value returned beside it); symbols and pi-multiples stay."""
+    names, phases, k = [], [], 0
+    for a in angles:
+        if a.free_symbols or (a / sp.pi).is_Rational:
+            names.append(a)
+            continue
+        k += 1
+        name = f"angle_c{k}"
+        while name in taken:
+            name += "_"
+        sym = sp.Symbol(name, real=True)
+        names.append(sym)
+        phases.append((sym, a))
+    return names, phases
 
 
 def pitch_cosine_squared(R_tip: sp.Matrix) -> sp.Expr:

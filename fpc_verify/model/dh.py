@@ -124,7 +124,8 @@ LINK_KEYS = {
 
 
 def dh_model(tab: Table, q, types, symbols, values):
-    """Derive x, H, g, F, T, the task names and the tip rotation from the ``[dh]`` table."""
+    """Derive x, H, g, F, T, the task names, the tip rotation and the constant-angle parameters
+    (:func:`fpc_verify.model.chain.chain_model`) from the ``[dh]`` table."""
     from fpc_verify.model.robot import _friction, _limits  # shared field readers
 
     tab.unknown_keys(
@@ -185,7 +186,9 @@ def dh_model(tab: Table, q, types, symbols, values):
             rotor.append(G**2 * I_m)
         else:
             rotor.append(sp.Integer(0))
-    x, H, g, R_tip = chain_model(joints, q, bodies, g0, task, base, tool, rotor)
+    x, H, g, R_tip, phases = chain_model(
+        joints, q, bodies, g0, task, base, tool, rotor, taken=set(symbols)
+    )
     F = _friction(tab, len(q), symbols)
     lim = _limits(tab, len(q), types)
-    return x, H, g, F, lim, task, R_tip
+    return x, H, g, F, lim, task, R_tip, phases

@@ -234,8 +234,10 @@ class Trig:
     def is_zero(self) -> bool:
         return not self.terms
 
-    def as_expr(self) -> sp.Expr:
-        dom, angles = self.basis.domain, self.basis.angles
+    def as_expr(self, names: Sequence[sp.Expr] | None = None) -> sp.Expr:
+        """The sympy sum; ``names`` replaces the generators in the arguments (default: them)."""
+        dom = self.basis.domain
+        angles = self.basis.angles if names is None else names
         terms = []
         for (kind, f), c in sorted(self.terms.items(), key=lambda kv: (kv[0][1], kv[0][0])):
             arg = sp.Add(*(v * angles[k] for k, v in f))
@@ -298,8 +300,8 @@ class TrigMatrix:
     def block(self, r0, r1, c0, c1) -> TrigMatrix:
         return TrigMatrix([row[c0:c1] for row in self.rows[r0:r1]])
 
-    def as_matrix(self) -> sp.Matrix:
-        return sp.Matrix([[e.as_expr() for e in row] for row in self.rows])
+    def as_matrix(self, names: Sequence[sp.Expr] | None = None) -> sp.Matrix:
+        return sp.Matrix([[e.as_expr(names) for e in row] for row in self.rows])
 
 
 def determinant_and_adjugate(J: TrigMatrix) -> tuple[Trig, TrigMatrix]:

@@ -296,11 +296,17 @@ def load_robot(path: str | Path) -> Robot:
         if form == "dh":
             from fpc_verify.model.dh import dh_model
 
-            x, H, g, F, T, task_names, R_tip = dh_model(top.table("dh"), q, types, symbols, values)
+            x, H, g, F, T, task_names, R_tip, phases = dh_model(
+                top.table("dh"), q, types, symbols, values
+            )
         else:
             from fpc_verify.model.urdf import urdf_model
 
-            x, H, g, F, T, task_names, R_tip = urdf_model(urdf_tab, chain, q, symbols, values)
+            x, H, g, F, T, task_names, R_tip, phases = urdf_model(
+                urdf_tab, chain, q, symbols, values
+            )
+        # constant angles of the chain (not rational multiples of pi) as exact parameters
+        params += [Parameter(s, v, "rad", "constant angle of the chain") for s, v in phases]
         if "pitch" in task_names:
             from fpc_verify.model.chain import pitch_cosine_squared
 

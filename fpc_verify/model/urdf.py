@@ -273,7 +273,8 @@ def _body(chain: Chain, link, k: int, X: sp.Matrix, src: str) -> None:
 
 
 def urdf_model(tab: Table, chain: Chain, q, symbols, values):
-    """x, H, g, F, T, task names and the tip rotation of a URDF chain (module docstring)."""
+    """x, H, g, F, T, task names, the tip rotation and the constant-angle parameters of a URDF
+    chain (module docstring)."""
     from fpc_verify.model.dh import read_frame, read_gravity, read_task
     from fpc_verify.model.robot import _friction, _limits
 
@@ -291,7 +292,9 @@ def urdf_model(tab: Table, chain: Chain, q, symbols, values):
         tt.unknown_keys({"rotation", "translation", "unit"})
         length = unit_factor(tt.get("unit"), tab.source, tt.key("unit"))
         tool = X_tip * read_frame(tt, "rotation", "translation", symbols, length, values)
-    x, H, g, R_tip = chain_model(chain.joints, q, chain.bodies, g0, task, None, tool)
+    x, H, g, R_tip, phases = chain_model(
+        chain.joints, q, chain.bodies, g0, task, None, tool, taken=set(symbols)
+    )
     if tab.has("friction"):
         F = _friction(tab, n, symbols)
     else:
@@ -307,4 +310,4 @@ def urdf_model(tab: Table, chain: Chain, q, symbols, values):
                     "no positive effort limit: give urdf.torque_limits in the robot file",
                 )
         T = tuple(chain.effort)
-    return x, H, g, F, T, task, R_tip
+    return x, H, g, F, T, task, R_tip, phases
