@@ -21,9 +21,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from fpc_verify.model.fourier import Basis, Trig, TrigMatrix
-
 from fpc_verify.errors import InputError
+from fpc_verify.model.fourier import Basis, Trig, TrigMatrix
 
 AXES = {"x": 0, "y": 1, "z": 2}
 ORIENTATION = ("roll", "pitch", "yaw")
@@ -223,7 +222,8 @@ def chain_model(
 
 def _phase_names(angles: list[sp.Expr], taken) -> tuple[list[sp.Expr], list]:
     """Generators as they appear in the model: a number that is not a rational multiple of pi
-    becomes a symbol ``angle_c<k>`` (its value returned beside it); symbols and pi-multiples stay."""
+    becomes a symbol ``angle_c<k>`` (its value returned beside it); symbols and pi-multiples
+    stay."""
     names, phases, k = [], [], 0
     for a in angles:
         if a.free_symbols or (a / sp.pi).is_Rational:

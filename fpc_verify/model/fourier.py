@@ -283,9 +283,8 @@ class TrigMatrix:
         return TrigMatrix(out)
 
     def __add__(self, other: TrigMatrix) -> TrigMatrix:
-        return TrigMatrix(
-            [[a + b for a, b in zip(ra, rb, strict=True)] for ra, rb in zip(self.rows, other.rows)]
-        )
+        pairs = zip(self.rows, other.rows, strict=True)
+        return TrigMatrix([[a + b for a, b in zip(ra, rb, strict=True)] for ra, rb in pairs])
 
     def scale(self, c) -> TrigMatrix:
         return TrigMatrix([[e.scale(c) for e in row] for row in self.rows])
