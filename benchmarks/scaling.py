@@ -52,15 +52,18 @@ MEMORY_LIMIT = 8 * 2**30
 # mass (link frame), principal inertias (about the centre of mass); torque limits from the same
 # source's motor data, rounded; viscous friction: a round stand-in (link side).
 PUMA = [
-    (0.0, 0.0, "pi/2", 1.0, (0, 0, 0), (0, 0.35, 0), 97),
+    (0.0, 0.0, "pi/2", 1.0, (0, 0, 0), (0.175, 0.35, 0.175), 97),
     (0.4318, 0.0, "0", 17.4, (-0.3638, 0.006, 0.2275), (0.13, 0.524, 0.539), 186),
-    (0.0203, 0.15005, "-pi/2", 4.8, (-0.0203, -0.0141, 0.070), (0.066, 0.086, 0.0125), 89),
+    (0.0203, 0.15005, "-pi/2", 4.8, (-0.0203, -0.0141, 0.070), (0.066, 0.086, 0.02), 89),
     (0.0, 0.4318, "pi/2", 0.82, (0, 0.019, 0), (1.8e-3, 1.3e-3, 1.8e-3), 24),
     (0.0, 0.0, "-pi/2", 0.34, (0, 0, 0), (0.3e-3, 0.4e-3, 0.3e-3), 20),
     (0.0, 0.0, "0", 0.09, (0, 0, 0.032), (0.15e-3, 0.15e-3, 0.04e-3), 21),
 ]
 # Corke's link 1 has mass 0 (its mass is folded into the base); the DH form needs m > 0, so
-# 1 kg at the joint axis stands in (it adds nothing to H: the centre of mass is on the axis).
+# 1 kg at the joint axis stands in (it adds nothing to H: the centre of mass is on the axis),
+# with Ixx = Izz = 0.35 / 2 (the source gives Iyy = 0.35 only) so that the tensor is physical.
+# Link 3's Izz is raised from the source's 0.0125 to 0.02, as in robots/puma560_3.toml: the
+# source tensor violates the triangle inequality (0.066 + 0.0125 < 0.086) and is refused.
 
 
 def dh_arm(n: int) -> str:
@@ -80,7 +83,8 @@ def dh_arm(n: int) -> str:
         'angle_unit = "rad"',
         'length_unit = "m"',
         'gravity = { values = [0, 0, -9.81], unit = "m/s^2" }',
-        'task = ["x", "y", "z"]',
+        # 6 joints: the square 6-D task of position and ZYX orientation (issue 15, point 5)
+        'task = ["x", "y", "z", "roll", "pitch", "yaw"]' if n == 6 else 'task = ["x", "y", "z"]',
         f"friction = {json.dumps(['0.1'] * n)}",
         f'torque_limits = {{ values = {[PUMA[i][6] for i in range(n)]}, unit = "N*m" }}',
     ]
@@ -424,8 +428,12 @@ def main(argv=None) -> int:
         "cache was cold, is in the notes).",
         "",
         "The 4- and 6-joint arms are the Puma 560 (first 4 links; all 6) from Corke's standard-DH "
-        "data; the DH form has position-only task coordinates (m = 3), so the task-space stages "
-        "(mu, simulation) do not apply to them yet.",
+        "data (link 3's Izz repaired to 0.02, see robots/puma560_3.toml). The 4-joint arm has "
+        "position-only task coordinates (m = 3), so the task-space stages (mu, simulation) do not "
+        "apply to it; the 6-joint arm has the square 6-D task (x, y, z, roll, pitch, yaw), ZYX "
+        "angles. The joint-space model is derived in exact Fourier form "
+        "(fpc_verify/model/fourier.py: products of sines and cosines linearised as they are "
+        "formed), which is what makes the 6-joint model and its identity check complete.",
         "",
         "Notes:",
         "",

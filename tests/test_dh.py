@@ -345,3 +345,40 @@ def test_orientation_task_and_pitch_singularity(tmp_path):
     with pytest.raises(InputError, match="pitch = \\+/-90 deg") as info:
         load_scenario(_write(tmp_path, bad, "s.toml"))
     assert info.value.field == "workspace"
+
+
+def test_pitch_refusal_is_a_proof_three_ways(tmp_path):
+    """Accepted only when cos(pitch)^2 > 0 is proved; refused boxes say which case they are."""
+    from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+    from fpc_verify.paper.pitch import prove_pitch_regular
+
+    r = load_robot(_write(tmp_path, PAN_TILT, "rp.toml"))
+    deg = np.pi / 180
+    st, ev = prove_pitch_regular(r, [(0, 10 * deg), (10 * deg, 60 * deg)])
+    assert st == PROVED and "proved nonzero" in ev
+    st, ev = prove_pitch_regular(r, [(0, 10 * deg), (60 * deg, 100 * deg)])
+    assert st == REFUTED and "contains the singularity" in ev and "pi/2" in ev
+    # touches 90 deg only at an irrational-looking end: no exact zero at a pi/12 point, and
+    # positivity cannot be proved either (cos(pitch)^2 -> 0 at the end of the box)
+    st, ev = prove_pitch_regular(r, [(0, 10 * deg), (80 * deg, 89.9999999 * deg)], budget=50)
+    assert st == NOT_REFUTED and "not proved" in ev
+
+
+def test_pitch_refusal_cli_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    write = lambda t, n: _write(tmp_path, t, n)  # noqa: E731
+    write(PAN_TILT, "rp.toml")
+    ok = SCEN.replace("WSUNIT", '"deg"').replace("UNIT", '"deg"').replace("[0, 100]", "[60, 100]")
+    scen = write(ok, "s.toml")
+    res = subprocess.run(
+        [sys.executable, "-c", "from fpc_verify.cli import run_main; run_main()", "simulate"]
+        + [str(scen)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert "workspace" in lines[0] and "contains the singularity" in lines[0]

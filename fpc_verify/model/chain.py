@@ -288,34 +288,25 @@ def check_rotation(R: sp.Matrix, source: str, key: str) -> None:
         raise InputError(source, key, "not a rotation matrix (R^T R = I, det R = 1)")
 
 
-def refuse_pitch_singularity(robot, box, source: str, samples: int = 4096) -> None:
-    """Refuse a workspace box that reaches pitch = +/-90 deg (cos(pitch)^2 = 0).
+def refuse_pitch_singularity(robot, box, source: str) -> None:
+    """Refuse a workspace box unless cos(pitch) != 0 on it is proved (pitch = +/-90 deg).
 
-    A search, not a proof: random samples and bounded local minimisation of cos(pitch)^2 from
-    the best ones; a box where it finds cos(pitch)^2 <= 1e-12 is refused like one holding a
-    det J = 0 singularity. Nothing is claimed when it finds none.
+    The decision is :func:`fpc_verify.paper.pitch.prove_pitch_regular` (ball arithmetic of the
+    kernel): a box is accepted only when cos(pitch)^2 > 0 is *proved* on it; otherwise the
+    one-line error says whether the box provably contains the singularity (an exact zero) or
+    whether positivity could merely not be proved.
     """
     if robot.pitch_cos2 is None:
         return
-    import numpy as np
-    from scipy.optimize import minimize
+    from fpc_verify.kernel.status import PROVED
+    from fpc_verify.paper.pitch import prove_pitch_regular
 
-    expr = robot.pitch_cos2.xreplace(robot.values)
-    f = sp.lambdify([list(robot.q)], expr, modules="numpy")
-    lo, hi = np.array([b[0] for b in box]), np.array([b[1] for b in box])
-    rng = np.random.default_rng(5)
-    Q = lo + (hi - lo) * rng.random((samples, len(box)))
-    vals = np.array([f(q) for q in Q])
-    best = Q[np.argsort(vals)[:5]]
-    for q0 in best:
-        res = minimize(lambda q: float(f(q)), q0, bounds=list(zip(lo, hi, strict=True)))
-        if res.fun <= 1e-12:
-            where = ", ".join(f"{v:.4g}" for v in res.x)
-            raise InputError(
-                source,
-                "workspace",
-                f"the box reaches pitch = +/-90 deg (cos(pitch)^2 = {res.fun:.2g} at q = [{where}]"
-                " in SI units), the ZYX representation singularity where roll and yaw are "
-                "undefined and J is unbounded: shrink the workspace box or drop pitch from the "
-                "task",
-            )
+    status, evidence = prove_pitch_regular(robot, box)
+    if status != PROVED:
+        raise InputError(
+            source,
+            "workspace",
+            f"the box may reach pitch = +/-90 deg, the ZYX representation singularity where roll "
+            f"and yaw are undefined and J is unbounded: {evidence}; shrink the workspace box or "
+            "drop pitch from the task",
+        )
