@@ -20,6 +20,7 @@ from functools import cached_property
 
 import numpy as np
 import sympy as sp
+from sympy.polys.polyerrors import BasePolynomialError
 
 from fpc_verify.errors import InputError
 from fpc_verify.model.robot import Robot
@@ -132,8 +133,8 @@ class TaskModel:
         try:
             basis = Basis.for_expressions((e for M in mats for e in M), angles=jm.q)
             J, H, F, g, C, Jd = (TrigMatrix.convert(basis, M) for M in mats)
-        except (ValueError, TypeError, sp.CoercionFailed, sp.PolynomialError):
-            return None
+        except (ValueError, TypeError, ArithmeticError, NotImplementedError, BasePolynomialError):
+            return None  # not a trigonometric polynomial: the sympy route below
         if basis.domain.is_EX:
             return None
         det, adj = determinant_and_adjugate(J)
@@ -256,7 +257,10 @@ class NumericModel:
         self._J = compile_matrix(jm.J, q)
         self._Jdot = compile_matrix(jm.Jdot, q + qd)
         self.task = TaskModel(jm) if task else None
-        if self.task is not None:
+        # x(q) not a trigonometric polynomial (ZYX angles: atan2): the symbolic (3) of a 6-joint
+        # arm is out of reach, so the task-space model is evaluated from J, H, C, g numerically
+        self._numeric_task = self.task is not None and self.task._fourier is None
+        if self.task is not None and not self._numeric_task:
             tm = self.task
             self._det = compile_matrix(sp.Matrix([tm.detJ]), q)
             self._Hx = compile_matrix(tm.H_x_num, q)
@@ -290,17 +294,35 @@ class NumericModel:
     def Jdot(self, q, qd):
         return self._Jdot(*self._split(q), *self._split(qd))
 
+    def _Jinv(self, q):
+        return np.linalg.inv(self.J(q))
+
     def detJ(self, q):
+        if self._numeric_task:
+            return np.linalg.det(self.J(q))
         return self._det(*self._split(q))[..., 0, 0]
 
     def H_x(self, q):
+        if self._numeric_task:
+            Ji = self._Jinv(q)
+            return np.swapaxes(Ji, -1, -2) @ self.H(q) @ Ji
         return self._Hx(*self._split(q)) / self.detJ(q)[..., None, None] ** 2
 
     def C_x(self, q, qd):
+        if self._numeric_task:
+            Ji = self._Jinv(q)
+            inner = self.C(q, qd) - self.H(q) @ Ji @ self.Jdot(q, qd)
+            return np.swapaxes(Ji, -1, -2) @ inner @ Ji
         return self._Cx(*self._split(q), *self._split(qd)) / self.detJ(q)[..., None, None] ** 3
 
     def F_x(self, q):
+        if self._numeric_task:
+            Ji = self._Jinv(q)
+            return np.swapaxes(Ji, -1, -2) @ self.F(q) @ Ji
         return self._Fx(*self._split(q)) / self.detJ(q)[..., None, None] ** 2
 
     def g_x(self, q):
+        if self._numeric_task:
+            Ji = self._Jinv(q)
+            return np.einsum("...ji,...j->...i", Ji, self.g(q))
         return self._gx(*self._split(q))[..., 0] / self.detJ(q)[..., None]
