@@ -33,6 +33,9 @@ def christoffel_C(H: sp.Matrix, q: Sequence[sp.Symbol], qd: Sequence[sp.Symbol])
     choice for which Hdot - 2C is skew-symmetric (the joint-space fact Appendix A relies on).
     """
     n = len(q)
+    fast = _christoffel_fourier(H, q, qd)
+    if fast is not None:
+        return fast
     dH = [H.diff(qk) for qk in q]
     C = sp.zeros(n, n)
     for i in range(n):
@@ -40,6 +43,33 @@ def christoffel_C(H: sp.Matrix, q: Sequence[sp.Symbol], qd: Sequence[sp.Symbol])
             C[i, j] = sp.expand(
                 sum((dH[k][i, j] + dH[j][i, k] - dH[i][j, k]) * qd[k] for k in range(n)) / 2
             )
+    return C
+
+
+def _christoffel_fourier(H: sp.Matrix, q, qd) -> sp.Matrix | None:
+    """The same C with H in exact Fourier form (:mod:`fpc_verify.model.fourier`): each c_ijk is
+    a short sum of waves, and C_ij = sum_k c_ijk qd_k. None when H is not a trig polynomial."""
+    from fpc_verify.model.fourier import Basis, TrigMatrix
+
+    n = len(q)
+    try:
+        basis = Basis.for_expressions(list(H), angles=q)
+        if basis.domain.is_EX:
+            return None
+        Ht = TrigMatrix.convert(basis, H)
+    except (ValueError, TypeError, ArithmeticError, NotImplementedError, BasePolynomialError):
+        return None
+    dH = [[[Ht[i, j].diff(qk) for j in range(n)] for i in range(n)] for qk in q]
+    half = basis.domain.convert(sp.Rational(1, 2))
+    C = sp.zeros(n, n)
+    for i in range(n):
+        for j in range(n):
+            terms = []
+            for k in range(n):
+                c = (dH[k][i][j] + dH[j][i][k] - dH[i][j][k]).scale(half)
+                if c.terms:
+                    terms.append(c.as_expr() * qd[k])
+            C[i, j] = sp.Add(*terms)
     return C
 
 
