@@ -11,8 +11,9 @@ centre of mass ``com`` and inertia tensor about the centre of mass are given in 
 * g(q) = dU/dq with U = -sum_b m_b g0 . p_cb                       (potential energy),
 
 with p_cb the world position of body b's centre of mass and J_vb, J_wb its linear and angular
-Jacobians. Everything stays exact (sympy), so two files that describe the same robot in
-different forms give the same model.
+Jacobians. Everything stays exact (rational arithmetic on trigonometric polynomials in Fourier
+form, :mod:`fpc_verify.model.fourier`), so two files that describe the same robot in different
+forms give the same model.
 """
 
 from __future__ import annotations

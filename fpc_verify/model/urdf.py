@@ -13,7 +13,9 @@ Every movable joint below the base that is not on the chain must be locked. A li
 Numbers are exact rationals of the decimals written: yourdfpy returns floats, and a decimal
 with at most 15 significant digits is recovered exactly from its float; the ``rpy`` angles of an
 ``<origin>`` are recovered as the shortest decimals whose rotation matrix reproduces yourdfpy's
-bit for bit.
+bit for bit. Such a constant angle (and a locked joint's value) that is not a rational multiple
+of pi stays exact inside the model's sin/cos arguments as a parameter ``angle_c<k>`` (unit rad,
+value the decimal written), see :func:`fpc_verify.model.chain.chain_model`.
 """
 
 from __future__ import annotations
