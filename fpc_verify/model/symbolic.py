@@ -48,7 +48,8 @@ def christoffel_C(H: sp.Matrix, q: Sequence[sp.Symbol], qd: Sequence[sp.Symbol])
 
 def _christoffel_fourier(H: sp.Matrix, q, qd) -> sp.Matrix | None:
     """The same C with H in exact Fourier form (:mod:`fpc_verify.model.fourier`): each c_ijk is
-    a short sum of waves, and C_ij = sum_k c_ijk qd_k. None when H is not a trig polynomial."""
+    a short sum of waves, and C_ij = sum_k c_ijk qd_k. None unless H is already written in that
+    form (as the DH and URDF models are), so that C and H = C + C^T - Hdot keep one form."""
     from fpc_verify.model.fourier import Basis, TrigMatrix
 
     n = len(q)
@@ -57,6 +58,8 @@ def _christoffel_fourier(H: sp.Matrix, q, qd) -> sp.Matrix | None:
         if basis.domain.is_EX:
             return None
         Ht = TrigMatrix.convert(basis, H)
+        if any(sp.expand(Ht[i, j].as_expr() - H[i, j]) != 0 for i in range(n) for j in range(n)):
+            return None
     except (ValueError, TypeError, ArithmeticError, NotImplementedError, BasePolynomialError):
         return None
     dH = [[[Ht[i, j].diff(qk) for j in range(n)] for i in range(n)] for qk in q]
