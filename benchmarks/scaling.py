@@ -144,8 +144,11 @@ def _spring_scenario(robot, center_deg, tmp: Path) -> Path:
     m = robot.m
     vec = lambda v: "[" + ", ".join(f"{float(a):.6g}" for a in v) + "]"  # noqa: E731
     ones = lambda c: vec([c] * m)  # noqa: E731
+    # +/-20 deg, or +/-5 deg (the mu box) with a pitch coordinate: on a 6-D box of +/-20 deg
+    # cos(pitch) != 0 is not proved within the loader's budget, and the loader refuses the box
+    half = 5 if "pitch" in robot.task_names else 20
     ws = "\n".join(
-        f"{nm} = [{c - 20}, {c + 20}]"
+        f"{nm} = [{c - half}, {c + half}]"
         for nm, c in zip((str(s) for s in robot.q), center_deg, strict=True)
     )
     text = f"""[scenario]

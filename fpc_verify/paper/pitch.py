@@ -66,7 +66,7 @@ def _product(choices, limit: int):
         yield pt
 
 
-def prove_pitch_regular(robot: Robot, box: Sequence[tuple[float, float]], budget: int = 4000):
+def prove_pitch_regular(robot: Robot, box: Sequence[tuple[float, float]], budget: int = 6000):
     """cos(pitch) != 0 on the box? ``(status, evidence)``: see the module docstring.
 
     ``box`` is in SI units (rad for revolute joints). A robot without a pitch task coordinate
@@ -78,11 +78,19 @@ def prove_pitch_regular(robot: Robot, box: Sequence[tuple[float, float]], budget
         return PROVED, "no pitch task coordinate"
     q = list(robot.q)
     expr = robot.pitch_cos2.xreplace(robot.values)
-    status, evidence, low = prove_positive([expr], q, list(box), budget=budget)
+    # |R[2, 0]| < 1 is the same fact with a tighter enclosure than 1 - R[2, 0]^2 > 0 (no
+    # squaring): R[2, 0] is minus the first argument of the pitch coordinate's atan2
+    pitch = robot.x[list(robot.task_names).index("pitch")].xreplace(robot.values)
+    if isinstance(pitch, sp.atan2):
+        r20 = -pitch.args[0]
+        exprs, what = [1 - r20, 1 + r20], "1 -/+ R[2, 0] > 0, i.e. cos(pitch)^2 > 0,"
+    else:
+        exprs, what = [expr], "cos(pitch)^2 > 0"
+    status, evidence, low = prove_positive(exprs, q, list(box), budget=budget)
     if status == PROVED:
         bound = low.lower().str(4, radius=False) if low is not None else "0+"
         return PROVED, (
-            f"proved nonzero: cos(pitch)^2 >= {bound} > 0 on the box ({evidence}, ball "
+            f"proved nonzero: {what} with lower bound {bound} on the box ({evidence}, ball "
             "arithmetic): pitch stays off +/-90 deg"
         )
     near, value = _search(expr, q, box)
