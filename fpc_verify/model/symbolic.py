@@ -20,6 +20,7 @@ from functools import cached_property
 
 import numpy as np
 import sympy as sp
+from sympy.polys.polyerrors import BasePolynomialError
 
 from fpc_verify.errors import InputError
 from fpc_verify.model.robot import Robot
@@ -32,6 +33,9 @@ def christoffel_C(H: sp.Matrix, q: Sequence[sp.Symbol], qd: Sequence[sp.Symbol])
     choice for which Hdot - 2C is skew-symmetric (the joint-space fact Appendix A relies on).
     """
     n = len(q)
+    fast = _christoffel_fourier(H, q, qd)
+    if fast is not None:
+        return fast
     dH = [H.diff(qk) for qk in q]
     C = sp.zeros(n, n)
     for i in range(n):
@@ -39,6 +43,36 @@ def christoffel_C(H: sp.Matrix, q: Sequence[sp.Symbol], qd: Sequence[sp.Symbol])
             C[i, j] = sp.expand(
                 sum((dH[k][i, j] + dH[j][i, k] - dH[i][j, k]) * qd[k] for k in range(n)) / 2
             )
+    return C
+
+
+def _christoffel_fourier(H: sp.Matrix, q, qd) -> sp.Matrix | None:
+    """The same C with H in exact Fourier form (:mod:`fpc_verify.model.fourier`): each c_ijk is
+    a short sum of waves, and C_ij = sum_k c_ijk qd_k. None unless H is already written in that
+    form (as the DH and URDF models are), so that C and H = C + C^T - Hdot keep one form."""
+    from fpc_verify.model.fourier import Basis, TrigMatrix
+
+    n = len(q)
+    try:
+        basis = Basis.for_expressions(list(H), angles=q)
+        if basis.domain.is_EX:
+            return None
+        Ht = TrigMatrix.convert(basis, H)
+        if any(sp.expand(Ht[i, j].as_expr() - H[i, j]) != 0 for i in range(n) for j in range(n)):
+            return None
+    except (ValueError, TypeError, ArithmeticError, NotImplementedError, BasePolynomialError):
+        return None
+    dH = [[[Ht[i, j].diff(qk) for j in range(n)] for i in range(n)] for qk in q]
+    half = basis.domain.convert(sp.Rational(1, 2))
+    C = sp.zeros(n, n)
+    for i in range(n):
+        for j in range(n):
+            terms = []
+            for k in range(n):
+                c = (dH[k][i][j] + dH[j][i][k] - dH[i][j][k]).scale(half)
+                if c.terms:
+                    terms.append(c.as_expr() * qd[k])
+            C[i, j] = sp.Add(*terms)
     return C
 
 
@@ -117,30 +151,77 @@ class TaskModel:
             )
 
     @cached_property
+    def _fourier(self):
+        """detJ, adj J, H_x_num, F_x_num, g_x_num and C_x_num in exact Fourier form
+        (:mod:`fpc_verify.model.fourier`), or None when x(q) is not a trigonometric polynomial
+        (ZYX angles are atan2 of one) or a coefficient has no exact domain.
+
+        Linearised as they are formed, the products stay short sums of sin/cos of integer
+        combinations of q, where expanding them in sympy takes minutes already for n = 3.
+        """
+        from fpc_verify.model.fourier import Basis, TrigMatrix, determinant_and_adjugate
+
+        jm = self.joint
+        mats = [jm.J, jm.H, jm.F, jm.g, jm.C, jm.Jdot]
+        try:
+            basis = Basis.for_expressions((e for M in mats for e in M), angles=jm.q)
+            J, H, F, g, C, Jd = (TrigMatrix.convert(basis, M) for M in mats)
+        except (ValueError, TypeError, ArithmeticError, NotImplementedError, BasePolynomialError):
+            return None  # not a trigonometric polynomial: the sympy route below
+        if basis.domain.is_EX:
+            return None
+        det, adj = determinant_and_adjugate(J)
+        adjT = adj.T()
+        Hx = adjT * H * adj
+        Hx_expr = Hx.as_matrix()
+        # C_x's numerator stays a product of short factors: expanded it is ~1e6 characters
+        Cx = det.as_expr() * (adjT * C * adj).as_matrix() - Hx_expr * (Jd * adj).as_matrix()
+        return {
+            "detJ": det.as_expr(),
+            "adjJ": adj.as_matrix(),
+            "H_x_num": Hx_expr,
+            "F_x_num": (adjT * F * adj).as_matrix(),
+            "g_x_num": (adjT * g).as_matrix(),
+            "C_x_num": Cx,
+        }
+
+    @cached_property
     def detJ(self) -> sp.Expr:
+        if self._fourier is not None:
+            return self._fourier["detJ"]
         return sp.expand(self.joint.J.det(method="berkowitz"))
 
     @cached_property
     def adjJ(self) -> sp.Matrix:
+        if self._fourier is not None:
+            return self._fourier["adjJ"]
         return self.joint.J.adjugate().applyfunc(sp.expand)
 
     @cached_property
     def H_x_num(self) -> sp.Matrix:
+        if self._fourier is not None:
+            return self._fourier["H_x_num"]
         a = self.adjJ
         return (a.T * self.joint.H * a).applyfunc(sp.expand)
 
     @cached_property
     def F_x_num(self) -> sp.Matrix:
+        if self._fourier is not None:
+            return self._fourier["F_x_num"]
         a = self.adjJ
         return (a.T * self.joint.F * a).applyfunc(sp.expand)
 
     @cached_property
     def g_x_num(self) -> sp.Matrix:
+        if self._fourier is not None:
+            return self._fourier["g_x_num"]
         return (self.adjJ.T * self.joint.g).applyfunc(sp.expand)
 
     @cached_property
     def C_x_num(self) -> sp.Matrix:
         # (J^-T C - H_x Jdot) J^-1 = [det * adj^T C adj - (adj^T H adj) Jdot adj] / det^3
+        if self._fourier is not None:
+            return self._fourier["C_x_num"]
         # Kept as a product, not expanded: expanded, the 3-DOF arm's C_x has ~1e5 operations.
         a, jm = self.adjJ, self.joint
         return self.detJ * (a.T * jm.C * a) - self.H_x_num * (jm.Jdot * a)
@@ -209,7 +290,10 @@ class NumericModel:
         self._J = compile_matrix(jm.J, q)
         self._Jdot = compile_matrix(jm.Jdot, q + qd)
         self.task = TaskModel(jm) if task else None
-        if self.task is not None:
+        # x(q) not a trigonometric polynomial (ZYX angles: atan2): the symbolic (3) of a 6-joint
+        # arm is out of reach, so the task-space model is evaluated from J, H, C, g numerically
+        self._numeric_task = self.task is not None and self.task._fourier is None
+        if self.task is not None and not self._numeric_task:
             tm = self.task
             self._det = compile_matrix(sp.Matrix([tm.detJ]), q)
             self._Hx = compile_matrix(tm.H_x_num, q)
@@ -243,17 +327,35 @@ class NumericModel:
     def Jdot(self, q, qd):
         return self._Jdot(*self._split(q), *self._split(qd))
 
+    def _Jinv(self, q):
+        return np.linalg.inv(self.J(q))
+
     def detJ(self, q):
+        if self._numeric_task:
+            return np.linalg.det(self.J(q))
         return self._det(*self._split(q))[..., 0, 0]
 
     def H_x(self, q):
+        if self._numeric_task:
+            Ji = self._Jinv(q)
+            return np.swapaxes(Ji, -1, -2) @ self.H(q) @ Ji
         return self._Hx(*self._split(q)) / self.detJ(q)[..., None, None] ** 2
 
     def C_x(self, q, qd):
+        if self._numeric_task:
+            Ji = self._Jinv(q)
+            inner = self.C(q, qd) - self.H(q) @ Ji @ self.Jdot(q, qd)
+            return np.swapaxes(Ji, -1, -2) @ inner @ Ji
         return self._Cx(*self._split(q), *self._split(qd)) / self.detJ(q)[..., None, None] ** 3
 
     def F_x(self, q):
+        if self._numeric_task:
+            Ji = self._Jinv(q)
+            return np.swapaxes(Ji, -1, -2) @ self.F(q) @ Ji
         return self._Fx(*self._split(q)) / self.detJ(q)[..., None, None] ** 2
 
     def g_x(self, q):
+        if self._numeric_task:
+            Ji = self._Jinv(q)
+            return np.einsum("...ji,...j->...i", Ji, self.g(q))
         return self._gx(*self._split(q))[..., 0] / self.detJ(q)[..., None]

@@ -13,7 +13,9 @@ Every movable joint below the base that is not on the chain must be locked. A li
 Numbers are exact rationals of the decimals written: yourdfpy returns floats, and a decimal
 with at most 15 significant digits is recovered exactly from its float; the ``rpy`` angles of an
 ``<origin>`` are recovered as the shortest decimals whose rotation matrix reproduces yourdfpy's
-bit for bit.
+bit for bit. Such a constant angle (and a locked joint's value) that is not a rational multiple
+of pi stays exact inside the model's sin/cos arguments as a parameter ``angle_c<k>`` (unit rad,
+value the decimal written), see :func:`fpc_verify.model.chain.chain_model`.
 """
 
 from __future__ import annotations
@@ -273,7 +275,8 @@ def _body(chain: Chain, link, k: int, X: sp.Matrix, src: str) -> None:
 
 
 def urdf_model(tab: Table, chain: Chain, q, symbols, values):
-    """x, H, g, F, T, task names and the tip rotation of a URDF chain (module docstring)."""
+    """x, H, g, F, T, task names, the tip rotation and the constant-angle parameters of a URDF
+    chain (module docstring)."""
     from fpc_verify.model.dh import read_frame, read_gravity, read_task
     from fpc_verify.model.robot import _friction, _limits
 
@@ -291,7 +294,9 @@ def urdf_model(tab: Table, chain: Chain, q, symbols, values):
         tt.unknown_keys({"rotation", "translation", "unit"})
         length = unit_factor(tt.get("unit"), tab.source, tt.key("unit"))
         tool = X_tip * read_frame(tt, "rotation", "translation", symbols, length, values)
-    x, H, g, R_tip = chain_model(chain.joints, q, chain.bodies, g0, task, None, tool)
+    x, H, g, R_tip, phases = chain_model(
+        chain.joints, q, chain.bodies, g0, task, None, tool, taken=set(symbols)
+    )
     if tab.has("friction"):
         F = _friction(tab, n, symbols)
     else:
@@ -307,4 +312,4 @@ def urdf_model(tab: Table, chain: Chain, q, symbols, values):
                     "no positive effort limit: give urdf.torque_limits in the robot file",
                 )
         T = tuple(chain.effort)
-    return x, H, g, F, T, task, R_tip
+    return x, H, g, F, T, task, R_tip, phases
