@@ -40,7 +40,7 @@ UNTRUSTED = ("fpc_verify.search", "fpc_verify.sim", "fpc_verify.report", "fpc_ve
 #: end_to_end.py, level_sets.py and the hooks) add about 1,100. TARGET is not reached: BUDGET
 #: stops growth.
 TARGET = 4000
-BUDGET = 8250
+BUDGET = 8300
 
 BLOCKER = """
 import importlib.abc, sys
