@@ -92,6 +92,7 @@ def certify(
     sound: bool = True,
     repairs: bool = True,
     progress: bool = False,
+    cache: bool = True,
 ) -> Certificate:
     """Certify a gain set: the conditions of Proposition 1 and (41) on the scenario's workspace.
 
@@ -109,6 +110,9 @@ def certify(
         Search for the smallest changes that certify when the verdict is not ``certified``.
     progress
         Show a progress bar on stderr (only when stderr is a terminal).
+    cache
+        Reuse the workspace constants of an earlier run from the disk cache once the kernel
+        re-checks their witnesses (:mod:`fpc_verify.cache`); ``False`` recomputes them.
 
     Returns
     -------
@@ -117,7 +121,9 @@ def certify(
     """
     from fpc_verify.certify import certify_scenario
 
-    return certify_scenario(_scenario(scenario), samples, progress, sound=sound, repairs=repairs)
+    return certify_scenario(
+        _scenario(scenario), samples, progress, sound=sound, repairs=repairs, cache=cache
+    )
 
 
 def check_proofs(robots=(), scenarios=()) -> ProofReport:

@@ -502,6 +502,7 @@ def certify_scenario(
     *,
     sound: bool = True,
     repairs: bool = True,
+    cache: bool = True,
 ) -> Certificate:
     """The whole job of ``certify-gains``: workspace constants, then :func:`certify`, then repairs.
 
@@ -517,6 +518,9 @@ def certify_scenario(
         ``False``: sampled estimates only (fast; such a certificate never says ``certified``).
     repairs
         Search for the smallest changes that certify when the verdict is not ``certified``.
+    cache
+        Reuse workspace constants from the disk cache (:mod:`fpc_verify.cache`; every cached
+        witness is re-checked by the kernel first) and store new ones there.
     """
     from fpc_verify.progress import Progress
     from fpc_verify.search import workspace_constants  # heavy: imported only for a real run
@@ -526,7 +530,12 @@ def certify_scenario(
     pending = _corrections.PendingCorrections()
     with Progress("workspace constants", enabled=None if progress else False) as bar:
         bounds = workspace_constants(
-            scenario.robot, scenario.workspace, samples=samples, sound=sound, progress=bar
+            scenario.robot,
+            scenario.workspace,
+            samples=samples,
+            sound=sound,
+            progress=bar,
+            cache=cache,
         )
     image = WorkspaceImage(scenario.robot, scenario.workspace)
     fr = image.force_range(force_law(scenario.environment))

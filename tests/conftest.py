@@ -10,6 +10,20 @@ ROOT = Path(__file__).resolve().parent.parent
 ROBOTS = ROOT / "robots"
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _private_cache(tmp_path_factory):
+    """The constants cache of fpc_verify.cache goes to a fresh directory, not ~/.cache."""
+    import os
+
+    old = os.environ.get("FPC_VERIFY_CACHE")
+    os.environ["FPC_VERIFY_CACHE"] = str(tmp_path_factory.mktemp("fpc-verify-cache"))
+    yield
+    if old is None:
+        os.environ.pop("FPC_VERIFY_CACHE", None)
+    else:
+        os.environ["FPC_VERIFY_CACHE"] = old
+
+
 @pytest.fixture
 def robots_dir() -> Path:
     return ROBOTS

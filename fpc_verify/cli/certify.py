@@ -51,6 +51,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--no-repairs", action="store_true", help="do not search for repairs")
     p.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="recompute the workspace constants instead of reusing re-checked cached ones "
+        "(cache: $FPC_VERIFY_CACHE or ~/.cache/fpc-verify)",
+    )
+    p.add_argument(
         "--report",
         type=report_path,
         metavar="FILE",
@@ -73,6 +79,7 @@ def compute(args: argparse.Namespace):
         progress=True,
         sound=not args.sampled_only,
         repairs=not args.no_repairs,
+        cache=not getattr(args, "no_cache", False),
     )
     return scenario, cert
 

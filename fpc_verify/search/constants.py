@@ -116,6 +116,7 @@ def workspace_constants(
     time_budget: float | None = None,
     exact_velocity: bool | None = None,
     sos: bool = True,
+    cache: bool = False,
 ) -> dict[str, Bound]:
     """The constants of Properties 2-6 over the joint box ``box`` (radians, one (lo, hi) each).
 
@@ -147,6 +148,10 @@ def workspace_constants(
     The box is taken exactly as the given floats (a box in degrees converted to radians is the
     float box it converts to).
 
+    ``cache``: reuse the constants of an earlier run on the same robot, box and settings from
+    the disk cache (:mod:`fpc_verify.cache`) once the kernel re-checks every witness (a failed
+    re-check recomputes them); a sound result is stored there. Not with ``time_budget``.
+
     Raises
     ------
     InputError
@@ -154,9 +159,23 @@ def workspace_constants(
         location in degrees.
     """
     box = check_box(robot, box)
+    report = progress or (lambda f, m: None)
+    if cache and sound and time_budget is None:
+        from fpc_verify.cache import cached_constants
+
+        settings = {"samples": int(samples), "exact_velocity": exact_velocity, "sos": bool(sos)}
+        out, how = cached_constants(
+            robot,
+            box,
+            lambda: workspace_constants(
+                robot, box, samples, True, progress, exact_velocity=exact_velocity, sos=sos
+            ),
+            **settings,
+        )
+        report(1.0, f"constants: cache {how}")
+        return out
     nm, am = models(robot)
     n = robot.n
-    report = progress or (lambda f, m: None)
     report(0.0, "sampling det J")
     sign, det_scale = singularity_check(nm, am, robot, box, samples)
     deadline = None if time_budget is None else time.monotonic() + time_budget

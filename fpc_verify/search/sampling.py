@@ -12,8 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
-from scipy.stats import qmc
 
 from fpc_verify.model.symbolic import NumericModel
 
@@ -93,6 +91,8 @@ def points(box, samples: int, velocity: bool, seed: int = 0) -> np.ndarray:
     hi = np.array([b[1] for b in box], float)
     n = len(box)
     dims = 2 * n if velocity else n
+    from scipy.stats import qmc  # imported here: a cached run never samples
+
     sob = qmc.Sobol(dims, scramble=True, seed=seed)
     U = sob.random_base2(max(1, int(np.ceil(np.log2(max(2, int(samples)))))))
     Q = lo + U[:, :n] * (hi - lo)
@@ -156,6 +156,8 @@ def estimate(
         with np.errstate(all="ignore"):
             g = (y[1 : d + 1] - y[d + 1 :]) / np.where(span > 0, span, 1.0)
         return float(y[0]), np.where(np.isfinite(g), g, 0.0)
+
+    from scipy.optimize import minimize  # imported here: a cached run never samples
 
     nonlocal_count = [0]
     for z0 in starts:
