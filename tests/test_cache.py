@@ -169,3 +169,22 @@ def test_certificate_is_the_same_from_a_tampered_cache(store):
         assert c["verdict"] == cold["verdict"]
         assert c["conditions"] == cold["conditions"]
         assert c["constants"] == cold["constants"]
+
+
+def test_two_workers_give_the_same_bounds_and_witnesses(scara, fresh):
+    two = workspace_constants(scara, BOX, samples=SAMPLES, sos=False, workers=2)
+    one = workspace_constants(scara, BOX, samples=SAMPLES, sos=False, workers=1)
+    assert _dicts(two) == _dicts(one) == _dicts(fresh)
+
+
+def test_parallel_bisection_builds_the_serial_tree(scara, fresh):
+    from fpc_verify.kernel.arbmodel import arb_model
+    from fpc_verify.kernel.functions import domain, phi_for
+    from fpc_verify.search.bisection import prove_positive, prove_positive_parallel
+
+    phi = phi_for(arb_model(scara), "k_F", fresh["k_c"].upper * 1.01, 1)
+    dom = domain("k_F", [list(b) for b in BOX], 0)
+    one = prove_positive(phi, dom)
+    two = prove_positive_parallel(phi, dom, workers=2, pieces=5)
+    assert one.proved and two.proved and one.leaves > 5
+    assert (two.tree, two.leaves, two.boxes) == (one.tree, one.leaves, one.boxes)

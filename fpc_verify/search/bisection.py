@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from fpc_verify.kernel.interval import Box, Phi, bisect, lower_bound
 
@@ -103,6 +103,84 @@ def prove_positive(
     (a ``time.monotonic()`` value). Only coordinates in ``dims`` are bisected (default: all).
     """
     return Bisection(phi, box, max_depth, dims, scale).run(max_boxes, deadline)
+
+
+def prove_positive_parallel(
+    phi: Phi,
+    box: Box,
+    workers: int = 2,
+    max_boxes: int = 200_000,
+    max_depth: int = 60,
+    deadline: float | None = None,
+    dims: Sequence[int] | None = None,
+    scale: Sequence[float] | None = None,
+    pieces: int = 8,
+) -> Proof:
+    """:func:`prove_positive` with the subtrees below the first levels proved in ``workers``
+    forked processes: the same tree when it succeeds (bisection is depth first and each box's
+    decision depends on that box alone).
+
+    The top of the tree is expanded here breadth first until ``pieces`` boxes are open; each
+    open box is proved as its own :func:`prove_positive` and its tree spliced in, in pre-order.
+    """
+    from fpc_verify.search.constants import run_jobs
+
+    scale = list(scale) if scale is not None else [hi - lo for lo, hi in box]
+    # A node is ("L",), (token, left, right) or ("open", index).
+    root: list = [None]
+    queue: list[tuple[list, int, Box, int]] = [(root, 0, list(box), 0)]
+    holes: list[tuple[Box, int]] = []
+    boxes = leaves = 0
+    min_lower = math.inf
+    while queue:
+        if len(queue) + len(holes) >= pieces:
+            for parent, i, b, depth in queue:
+                parent[i] = ("open", len(holes))
+                holes.append((b, depth))
+            break
+        parent, i, b, depth = queue.pop(0)
+        boxes += 1
+        v = lower_bound(phi, b, scale, dims)
+        if v.lower > 0:
+            parent[i] = ("L",)
+            leaves += 1
+            min_lower = min(min_lower, v.lower)
+            continue
+        if v.counterexample is not None or v.split is None or depth >= max_depth:
+            fail = "counterexample" if v.counterexample else "inconclusive at maximum depth"
+            return Proof(False, "", leaves, boxes, min_lower, fail, v.counterexample, b)
+        node = [_token(v.split), None, None]
+        parent[i] = node
+        left, right = bisect(b, v.split)
+        queue += [(node, 1, left, depth + 1), (node, 2, right, depth + 1)]
+    jobs = {
+        k: (
+            lambda b=b, d=d: prove_positive(
+                phi, b, max(1, max_boxes - boxes), max_depth - d, deadline, dims, scale
+            )
+        )
+        for k, (b, d) in enumerate(holes)
+    }
+    done = run_jobs(jobs, workers) if jobs else {}
+    for k in range(len(holes)):
+        pr = done[k]
+        boxes += pr.boxes
+        leaves += pr.leaves
+        min_lower = min(min_lower, pr.min_lower)
+        if not pr.proved:
+            return replace(pr, leaves=leaves, boxes=boxes, min_lower=min_lower)
+    out: list[str] = []
+    stack = [root[0]]
+    while stack:
+        node = stack.pop()
+        if node[0] == "open":
+            out.append(done[node[1]].tree)
+        elif node[0] == "L":
+            out.append("L")
+        else:
+            out.append(node[0])
+            stack += [node[2], node[1]]
+    return Proof(True, "".join(out), leaves, boxes, min_lower)
 
 
 @dataclass

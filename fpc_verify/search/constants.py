@@ -28,6 +28,50 @@ FROBENIUS_SLACK = 0.01
 #: Largest n for which the exact velocity claims are tried automatically.
 EXACT_VELOCITY_MAX_N = 2
 
+#: Default number of processes for the independent claims (env FPC_VERIFY_WORKERS overrides).
+WORKERS = 2
+
+_JOBS: dict[str, Callable[[], ClaimResult]] = {}
+
+
+def _run_job(name: str) -> ClaimResult:
+    return _JOBS[name]()
+
+
+def _workers(workers: int | None) -> int:
+    import os
+
+    if workers is None:
+        try:
+            workers = int(os.environ.get("FPC_VERIFY_WORKERS", WORKERS))
+        except ValueError:
+            workers = WORKERS
+    return max(1, min(workers, os.cpu_count() or 1))
+
+
+def run_jobs(jobs: dict[str, Callable[[], object]], workers: int | None = None) -> dict:
+    """``{name: job()}``, the jobs run in up to ``workers`` forked processes, in the given order.
+
+    Each job is deterministic, so the answers equal a serial run; where fork is unavailable or
+    the pool breaks, the jobs run here, one after another.
+    """
+    import multiprocessing as mp
+
+    workers = min(_workers(workers), len(jobs))
+    if workers > 1 and "fork" in mp.get_all_start_methods() and not _JOBS:
+        from concurrent.futures import ProcessPoolExecutor
+
+        _JOBS.update(jobs)  # the forked workers inherit the jobs (closures do not pickle)
+        try:
+            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+                futures = {name: pool.submit(_run_job, name) for name in jobs}
+                return {name: f.result() for name, f in futures.items()}
+        except (OSError, RuntimeError, EOFError, ImportError, AttributeError, TypeError):
+            pass  # BrokenProcessPool is a RuntimeError; a pickling problem a TypeError
+        finally:
+            _JOBS.clear()
+    return {name: job() for name, job in jobs.items()}
+
 
 def models(robot: Robot) -> tuple[NumericModel, ArbModel]:
     """Compiled float and ball evaluators of ``robot`` (built once per robot object)."""
@@ -117,6 +161,7 @@ def workspace_constants(
     exact_velocity: bool | None = None,
     sos: bool = True,
     cache: bool = False,
+    workers: int | None = None,
 ) -> dict[str, Bound]:
     """The constants of Properties 2-6 over the joint box ``box`` (radians, one (lo, hi) each).
 
@@ -148,6 +193,9 @@ def workspace_constants(
     The box is taken exactly as the given floats (a box in degrees converted to radians is the
     float box it converts to).
 
+    ``workers``: processes (forked) the independent claims are proved in (default
+    :data:`WORKERS`); the results are the same as with one.
+
     ``cache``: reuse the constants of an earlier run on the same robot, box and settings from
     the disk cache (:mod:`fpc_verify.cache`) once the kernel re-checks every witness (a failed
     re-check recomputes them); a sound result is stored there. Not with ``time_budget``.
@@ -168,7 +216,14 @@ def workspace_constants(
             robot,
             box,
             lambda: workspace_constants(
-                robot, box, samples, True, progress, exact_velocity=exact_velocity, sos=sos
+                robot,
+                box,
+                samples,
+                True,
+                progress,
+                exact_velocity=exact_velocity,
+                sos=sos,
+                workers=workers,
             ),
             **settings,
         )
@@ -209,8 +264,8 @@ def workspace_constants(
         + [f"B_g{i + 1}" for i in range(n)]
         + [f"B_J{i + 1}" for i in range(n)]
     )
-    for i, name in enumerate(position):
-        report(0.35 + 0.25 * i / len(position), f"proving {name}")
+
+    def position_claim(name: str) -> ClaimResult:
         res = _zero_bound(am, name, ests[name])
         if res is None:
             res = prove_claim(nm, am, name, box, ests[name], sign, deadline)
@@ -228,9 +283,26 @@ def workspace_constants(
                     note="det J != 0 on the box not proved: the congruence "
                     "H_x >= mu I <=> H - mu J^T J >= 0 needs it",
                 )
-        out[name] = _bound(am, name, res.estimate, res, box)
-    report(0.6, "proving k_c, k_c34 (Frobenius form)")
-    kF = prove_claim(nm, am, "k_F", box, estimate(nm, "k_F", box, samples), 1, deadline)
+        return res
+
+    # k_F is the costliest claim for n >= 3: its bisection is split over the workers; the
+    # position claims (with their SOS searches) then run side by side.
+    report(0.35, "proving k_c, k_c34 (Frobenius form)")
+    kF = prove_claim(
+        nm,
+        am,
+        "k_F",
+        box,
+        estimate(nm, "k_F", box, samples),
+        1,
+        deadline,
+        workers=_workers(workers),
+    )
+    report(0.45, f"proving {', '.join(position)}")
+    jobs = {name: (lambda name=name: position_claim(name)) for name in position}
+    done = run_jobs(jobs, workers)
+    for name in position:
+        out[name] = _bound(am, name, done[name].estimate, done[name], box)
     vel = {name: kF for name in ("k_c", "k_c34")}
     loose = [
         name

@@ -28,7 +28,7 @@ from fpc_verify.kernel.functions import (
     velocity_faces,
 )
 from fpc_verify.kernel.interval import split_point
-from fpc_verify.search.bisection import prove_nested, prove_positive
+from fpc_verify.search.bisection import prove_nested, prove_positive, prove_positive_parallel
 from fpc_verify.search.sampling import Estimate, estimate
 
 MARGINS = (0.004, 0.012, 0.04, 0.12, 0.4, 1.5)
@@ -87,8 +87,11 @@ def prove_claim(
     max_boxes: int = 60_000,
     margins=MARGINS,
     samples: int = 2000,
+    workers: int = 1,
 ) -> ClaimResult:
-    """Prove ``claim`` (a position-only claim of :mod:`.functions`) near the estimate ``est``."""
+    """Prove ``claim`` (a position-only claim of :mod:`.functions`) near the estimate ``est``.
+
+    ``workers > 1`` proves the subtrees of each bisection in forked processes (same tree)."""
     side = side_of(claim)
     n = model.n
     boxes = 0
@@ -106,8 +109,10 @@ def prove_claim(
                     refuted=True,
                 )
             dom = domain(claim, box, 0)
-            pr = prove_positive(
-                phi_for(model, claim, t, sign), dom, max_boxes=max_boxes, deadline=deadline
+            prover = prove_positive if workers <= 1 else prove_positive_parallel
+            extra = {} if workers <= 1 else {"workers": workers}
+            pr = prover(
+                phi_for(model, claim, t, sign), dom, max_boxes=max_boxes, deadline=deadline, **extra
             )
             boxes += pr.boxes
             if pr.counterexample is not None:
