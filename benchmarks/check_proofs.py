@@ -1,13 +1,21 @@
-"""Speed of ``fpc-verify check-proofs``, against a naive sympy baseline measured in the same run.
+"""Speed of ``fpc-verify check-proofs`` for the bundled robots and scenarios (issue 15, point 3).
 
-    python benchmarks/check_proofs.py [--limit SECONDS] [--skip-naive]
+    python benchmarks/check_proofs.py [--detail] [--limit SECONDS] [--skip-naive]
+
+By default: the whole command line for the bundled robots and scenarios (``--robot`` for
+scara, anthropomorphic3, pelican; ``--scenario`` for scara_experiment,
+anthropomorphic3_simulation, scara_spring: the set the issue measured), run cold in a fresh
+process twice in the same run: with one process (``FPC_VERIFY_WORKERS=1``, the baseline) and
+with two; prints both wall times, their ratio, the 15 s target, the machine's load average,
+and the five slowest steps and robot checks of the ``--json`` output (``seconds`` per step).
+
+``--detail`` adds the older breakdown:
 
 1. every robot-specific check for the three bundled robots (all configurations), seconds each;
 2. every robot-independent step of fpc_verify/proofs, seconds in total and the slowest ones;
 3. the naive baseline: ``sympy.simplify(Hdot_x - C_x - C_x.T)`` on the same robots (the full
    quotients of fpc_verify.model.symbolic.TaskModel), in a subprocess stopped at ``--limit`` seconds
-   (default 120), and the ratio against the exact numerator check ``P7.task``;
-4. the whole command line for all bundled robots and scenarios, against the 60 s target.
+   (default 120), and the ratio against the exact numerator check ``P7.task``.
 
 Nothing here is a test: the numbers depend on the machine. The ratio is what the script shows.
 """
@@ -15,6 +23,8 @@ Nothing here is a test: the numbers depend on the machine. The ratio is what the
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import subprocess
 import sys
 import time
@@ -57,13 +67,7 @@ def naive(robot: Path, limit: float) -> tuple[str, float]:
     return verdict.lower(), float(secs)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument(
-        "--limit", type=float, default=120.0, help="time limit of the naive baseline (s)"
-    )
-    ap.add_argument("--skip-naive", action="store_true")
-    args = ap.parse_args()
+def detail(args) -> None:
 
     from fpc_verify.model.robot import load_robot
     from fpc_verify.paper.proof import run_steps
@@ -108,17 +112,59 @@ def main() -> None:
                 f"ratio {secs / ours:8.1f}x"
             )
 
-    print("\n4. the whole command line, all bundled robots and scenarios")
-    cmd = [sys.executable, "-m", "fpc_verify", "check-proofs"]
+
+def whole(workers: int) -> tuple[float, int, dict | None]:
+    """Wall time, exit status and --json output of the whole command in a fresh process."""
+    cmd = [sys.executable, "-m", "fpc_verify", "check-proofs", "--json"]
     for r in ROBOTS:
         cmd += ["--robot", f"robots/{r}"]
     for s in SCENARIOS:
         cmd += ["--scenario", f"robots/{s}"]
+    env = {**os.environ, "FPC_VERIFY_WORKERS": str(workers), "PYTHONPATH": str(ROOT)}
     t0 = time.perf_counter()
-    p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, env=env)
     wall = time.perf_counter() - t0
-    print(f"  {' '.join(cmd[3:])}")
-    print(f"  exit {p.returncode}, {wall:.1f} s wall (target: under 60 s on 2 cores)")
+    try:
+        doc = json.loads(p.stdout)
+    except ValueError:
+        doc = None
+    return wall, p.returncode, doc
+
+
+def slowest(doc: dict, k: int = 5) -> list[tuple[float, str]]:
+    rows = [(s["seconds"], f"step {s['id']} {s['equation']}") for s in doc["steps"]]
+    for robot, checks in doc["robot_checks"].items():
+        rows += [(c.get("seconds", 0.0), f"{c['id']} ({robot})") for c in checks]
+    return sorted(rows, reverse=True)[:k]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--detail", action="store_true", help="also the per-part breakdown")
+    ap.add_argument(
+        "--limit", type=float, default=120.0, help="time limit of the naive baseline (s)"
+    )
+    ap.add_argument("--skip-naive", action="store_true")
+    args = ap.parse_args()
+    load = os.getloadavg()
+    print(f"cpus: {os.cpu_count()}, load average: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    print(f"fpc-verify check-proofs --robot {' --robot '.join(ROBOTS)}")
+    print(f"  --scenario {' --scenario '.join(SCENARIOS)}   (cold: a fresh process each)")
+    t1, rc1, doc1 = whole(1)
+    t2, rc2, doc2 = whole(2)
+    print(f"  1 process (baseline): {t1:6.1f} s wall, exit {rc1}")
+    print(f"  2 processes:          {t2:6.1f} s wall, exit {rc2}; ratio {t1 / t2:.2f}x")
+    met = "met" if min(t1, t2) < 15 else "NOT met"
+    print(f"  target: under 15 s: {met} (best {min(t1, t2):.1f} s)")
+    doc = doc2 or doc1
+    if doc is not None:
+        steps = sum(s["seconds"] for s in doc["steps"])
+        print(f"  steps: {len(doc['steps'])}, {steps:.1f} s summed; five slowest (2 processes):")
+        for secs, what in slowest(doc):
+            print(f"    {secs:7.2f} s  {what}")
+    if args.detail:
+        print()
+        detail(args)
 
 
 if __name__ == "__main__":

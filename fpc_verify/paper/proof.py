@@ -44,6 +44,7 @@ from fpc_verify.kernel.status import (
     established,
     weakest,
 )
+from fpc_verify.parallel import run_jobs
 
 KINDS = ("identity", "inequality", "definiteness", "implication", "definition", "lemma")
 
@@ -267,32 +268,52 @@ def settle_citations(results: list[StepResult]) -> list[StepResult]:
 _RESULTS: dict[tuple, tuple[list[StepResult], list[str]]] = {}
 
 
+#: Rough seconds of each proof module (measured on the 2-core machine; 1 if absent): jobs
+#: are handed to the workers costliest first, so the two processes finish close together.
+COST = {"property7": 17.0, "proposition1_vdot": 14.0, "proposition1": 9.0, "section4": 2.0}
+
+
+def _module_jobs(mods) -> dict:
+    """One job per proof module (its steps share memoised derivations), costliest first."""
+
+    def job(mod):
+        name = mod.__name__.rsplit(".", 1)[-1]
+        return [run_step(step, name) for step in mod.steps()]
+
+    order = sorted(mods, key=lambda m: -COST.get(m.__name__.rsplit(".", 1)[-1], 1.0))
+    return {m.__name__: (lambda m=m: job(m)) for m in order}
+
+
 def run_steps(
-    modules: Sequence | None = None, reuse: bool = True
+    modules: Sequence | None = None, reuse: bool = True, workers: int | None = 1
 ) -> tuple[list[StepResult], list[str]]:
     """Run every step of the proof modules; returns (results, conclusion ids).
 
     The steps are robot-independent and deterministic, so one process checks them once
-    (``reuse=False`` forces a new run).
+    (``reuse=False`` forces a new run). ``workers``: processes the modules are checked in
+    (:func:`fpc_verify.parallel.run_jobs`; ``None``: the default, 2); the results are the same.
     """
     mods = list(modules) if modules is not None else proof_modules()
     key = tuple((m.__name__, id(m)) for m in mods)
     if reuse and key in _RESULTS:
         res, conc = _RESULTS[key]
         return list(res), list(conc)
+    done = run_jobs(_module_jobs(mods), workers)
     results, conclusions = [], []
     for mod in mods:
-        name = mod.__name__.rsplit(".", 1)[-1]
-        for step in mod.steps():
-            results.append(run_step(step, name))
+        results.extend(done[mod.__name__])
         conclusions.extend(mod.CONCLUSION)
+    _check_ids(results)
+    results = settle_citations(results)
+    _RESULTS[key] = (list(results), list(conclusions))
+    return results, conclusions
+
+
+def _check_ids(results) -> None:
     ids = [r.id for r in results]
     dup = {i for i in ids if ids.count(i) > 1}
     if dup:
         raise ValueError(f"duplicate step ids: {sorted(dup)}")
-    results = settle_citations(results)
-    _RESULTS[key] = (list(results), list(conclusions))
-    return results, conclusions
 
 
 def run_only(ids: Iterable[str]) -> dict[str, StepResult]:
@@ -427,7 +448,7 @@ class ProofReport:
         return {
             "steps": [s.to_dict() for s in self.steps],
             "assumption_checks": [a.to_dict() for a in self.assumption_checks],
-            "robot_checks": {k: [c.to_dict() for c in v] for k, v in self.robot_checks.items()},
+            "robot_checks": {k: [_timed(c) for c in v] for k, v in self.robot_checks.items()},
             "conclusions": {
                 c: {"uses": self.resolve(c), **self.tally([c])} for c in self.conclusions
             },
@@ -436,8 +457,20 @@ class ProofReport:
         }
 
 
+def _timed(check) -> dict:
+    """A robot check's JSON with its ``seconds`` (as every step has)."""
+    d = check.to_dict()
+    secs = getattr(check, "seconds", None)
+    if "seconds" not in d and isinstance(secs, int | float):
+        d["seconds"] = round(float(secs), 4)
+    return d
+
+
 def check_all(
-    robots: Iterable = (), scenarios: Iterable = (), modules: Sequence | None = None
+    robots: Iterable = (),
+    scenarios: Iterable = (),
+    modules: Sequence | None = None,
+    workers: int | None = None,
 ) -> ProofReport:
     """Run the paper's steps, the robot checks of every robot and the scenario assumption checks.
 
@@ -449,22 +482,55 @@ def check_all(
         :class:`~fpc_verify.model.scenario.Scenario` objects: their robot is checked on the
         scenario's
         workspace, and the assumptions of the proof are tested against the scenario.
+    workers
+        Processes the independent parts (proof modules, robots, scenarios) are checked in
+        (:func:`fpc_verify.parallel.run_jobs`; default 2, ``FPC_VERIFY_WORKERS``); the report
+        is the same as with one.
     """
     from fpc_verify.paper.proofs.scenario_checks import check_scenario
     from fpc_verify.paper.robot_checks import check_robot
 
     t0 = time.perf_counter()
-    results, conclusions = run_steps(modules)
-    report = ProofReport(results, conclusions)
-    for r in robots:
-        report.robot_checks[r.source] = check_robot(r)
-    for sc in scenarios:
-        report.robot_checks[f"{sc.robot.source} on {sc.source}"] = check_robot(
-            sc.robot, sc.workspace
+    mods = list(modules) if modules is not None else proof_modules()
+    key = tuple((m.__name__, id(m)) for m in mods)
+    robots, scenarios = list(robots), list(scenarios)
+    jobs = {} if key in _RESULTS else _module_jobs(mods)
+    cost = {name: COST.get(name.rsplit(".", 1)[-1], 1.0) for name in jobs}
+    # Scenario and robot checks are independent of the steps and of each other.
+    for i, sc in enumerate(scenarios):
+        jobs[f"scenario {i}"] = lambda sc=sc: (
+            check_robot(sc.robot, sc.workspace),
+            check_scenario(sc),
         )
-        report.assumption_checks.extend(check_scenario(sc))
+        cost[f"scenario {i}"] = 12.0 if sc.robot.n > 2 else 5.0
+    for i, r in enumerate(robots):
+        jobs[f"robot {i}"] = lambda r=r: check_robot(r)
+        cost[f"robot {i}"] = 7.0 if r.n > 2 else 1.5
+    # Costliest first, so that the two workers finish close together.
+    jobs = {k: jobs[k] for k in sorted(jobs, key=lambda k: -cost[k])}
+    done = run_jobs(jobs, workers)
+    if key not in _RESULTS:
+        _store(key, mods, done)
+    results, conclusions = run_steps(mods)
+    report = ProofReport(results, conclusions)
+    for i, r in enumerate(robots):
+        report.robot_checks[r.source] = done[f"robot {i}"]
+    for i, sc in enumerate(scenarios):
+        rc, ac = done[f"scenario {i}"]
+        report.robot_checks[f"{sc.robot.source} on {sc.source}"] = rc
+        report.assumption_checks.extend(ac)
     report.seconds = time.perf_counter() - t0
     return report
+
+
+def _store(key, mods, done: dict) -> None:
+    """Settle and keep the step results of ``done`` (module jobs) as :func:`run_steps` would."""
+    results, conclusions = [], []
+    for mod in mods:
+        results.extend(done[mod.__name__])
+        conclusions.extend(mod.CONCLUSION)
+    _check_ids(results)
+    _RESULTS[key] = (settle_citations(results), conclusions)
 
 
 def conclusion_status(report: ProofReport) -> str:

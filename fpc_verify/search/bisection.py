@@ -123,7 +123,7 @@ def prove_positive_parallel(
     The top of the tree is expanded here breadth first until ``pieces`` boxes are open; each
     open box is proved as its own :func:`prove_positive` and its tree spliced in, in pre-order.
     """
-    from fpc_verify.search.constants import run_jobs
+    from fpc_verify.parallel import run_jobs
 
     scale = list(scale) if scale is not None else [hi - lo for lo, hi in box]
     # A node is ("L",), (token, left, right) or ("open", index).

@@ -18,6 +18,7 @@ from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.kernel.witness import PERIOD_BOX, identically_zero, periodic_in
 from fpc_verify.model.robot import Robot
 from fpc_verify.model.symbolic import NumericModel
+from fpc_verify.parallel import run_jobs, workers_for
 from fpc_verify.search.prove import ClaimResult, prove_claim, prove_velocity, remaining
 from fpc_verify.search.sampling import Estimate, estimate, points
 
@@ -27,50 +28,6 @@ FROBENIUS_SLACK = 0.01
 
 #: Largest n for which the exact velocity claims are tried automatically.
 EXACT_VELOCITY_MAX_N = 2
-
-#: Default number of processes for the independent claims (env FPC_VERIFY_WORKERS overrides).
-WORKERS = 2
-
-_JOBS: dict[str, Callable[[], ClaimResult]] = {}
-
-
-def _run_job(name: str) -> ClaimResult:
-    return _JOBS[name]()
-
-
-def _workers(workers: int | None) -> int:
-    import os
-
-    if workers is None:
-        try:
-            workers = int(os.environ.get("FPC_VERIFY_WORKERS", WORKERS))
-        except ValueError:
-            workers = WORKERS
-    return max(1, min(workers, os.cpu_count() or 1))
-
-
-def run_jobs(jobs: dict[str, Callable[[], object]], workers: int | None = None) -> dict:
-    """``{name: job()}``, the jobs run in up to ``workers`` forked processes, in the given order.
-
-    Each job is deterministic, so the answers equal a serial run; where fork is unavailable or
-    the pool breaks, the jobs run here, one after another.
-    """
-    import multiprocessing as mp
-
-    workers = min(_workers(workers), len(jobs))
-    if workers > 1 and "fork" in mp.get_all_start_methods() and not _JOBS:
-        from concurrent.futures import ProcessPoolExecutor
-
-        _JOBS.update(jobs)  # the forked workers inherit the jobs (closures do not pickle)
-        try:
-            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
-                futures = {name: pool.submit(_run_job, name) for name in jobs}
-                return {name: f.result() for name, f in futures.items()}
-        except (OSError, RuntimeError, EOFError, ImportError, AttributeError, TypeError):
-            pass  # BrokenProcessPool is a RuntimeError; a pickling problem a TypeError
-        finally:
-            _JOBS.clear()
-    return {name: job() for name, job in jobs.items()}
 
 
 def models(robot: Robot) -> tuple[NumericModel, ArbModel]:
@@ -296,7 +253,7 @@ def workspace_constants(
         estimate(nm, "k_F", box, samples),
         1,
         deadline,
-        workers=_workers(workers),
+        workers=workers_for(workers),
     )
     report(0.45, f"proving {', '.join(position)}")
     jobs = {name: (lambda name=name: position_claim(name)) for name in position}

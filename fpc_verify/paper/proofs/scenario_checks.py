@@ -16,6 +16,7 @@ proof), and the text says so.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -25,9 +26,13 @@ from fpc_verify.paper.proof import AssumptionCheck
 
 def _sat(g, term: str, j: int):
     L = getattr(g, f"L_{term}")
-    return make_saturation(
-        g.saturation[term], getattr(g, f"M_{term}")[j], None if L is None else L[j]
-    )
+    return _saturation(g.saturation[term], getattr(g, f"M_{term}")[j], None if L is None else L[j])
+
+
+@lru_cache(maxsize=256)
+def _saturation(kind: str, M, L):
+    """One function object per shape: its compiled numpy form is built once, not per call."""
+    return make_saturation(kind, M, L)
 
 
 def _fmt(v) -> str:

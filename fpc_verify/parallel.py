@@ -1,0 +1,56 @@
+"""Independent, deterministic jobs over a few forked processes (the machine has 2 cores).
+
+Used by the workspace constants (:mod:`fpc_verify.search.constants`) and ``check-proofs``
+(:func:`fpc_verify.paper.proof.check_all`). Every job is a pure function of data the parent
+already holds, so the answers equal those of a serial run; jobs reach the workers through
+fork (their closures hold compiled models that do not pickle), only results are pickled.
+Inside a worker, or where fork is unavailable, jobs run one after another.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+#: Default number of processes for the independent claims (env FPC_VERIFY_WORKERS overrides).
+WORKERS = 2
+
+_JOBS: dict = {}
+
+
+def _run_job(name):
+    return _JOBS[name]()
+
+
+def workers_for(workers: int | None) -> int:
+    import os
+
+    if workers is None:
+        try:
+            workers = int(os.environ.get("FPC_VERIFY_WORKERS", WORKERS))
+        except ValueError:
+            workers = WORKERS
+    return max(1, min(workers, os.cpu_count() or 1))
+
+
+def run_jobs(jobs: dict[str, Callable[[], object]], workers: int | None = None) -> dict:
+    """``{name: job()}``, the jobs run in up to ``workers`` forked processes, in the given order.
+
+    Each job is deterministic, so the answers equal a serial run; where fork is unavailable or
+    the pool breaks, the jobs run here, one after another.
+    """
+    import multiprocessing as mp
+
+    workers = min(workers_for(workers), len(jobs))
+    if workers > 1 and "fork" in mp.get_all_start_methods() and not _JOBS:
+        from concurrent.futures import ProcessPoolExecutor
+
+        _JOBS.update(jobs)  # the forked workers inherit the jobs (closures do not pickle)
+        try:
+            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+                futures = {name: pool.submit(_run_job, name) for name in jobs}
+                return {name: f.result() for name, f in futures.items()}
+        except (OSError, RuntimeError, EOFError, ImportError, AttributeError, TypeError):
+            pass  # BrokenProcessPool is a RuntimeError; a pickling problem a TypeError
+        finally:
+            _JOBS.clear()
+    return {name: job() for name, job in jobs.items()}

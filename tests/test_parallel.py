@@ -1,0 +1,41 @@
+"""fpc_verify.parallel: forked jobs give the serial answers (check-proofs, workspace constants)."""
+
+from __future__ import annotations
+
+from fpc_verify.parallel import run_jobs, workers_for
+
+
+def _strip(d):
+    if isinstance(d, dict):
+        return {k: _strip(v) for k, v in d.items() if k != "seconds"}
+    if isinstance(d, list):
+        return [_strip(x) for x in d]
+    return d
+
+
+def test_run_jobs_keeps_order_and_values():
+    jobs = {f"j{i}": (lambda i=i: i * i) for i in range(5)}
+    assert run_jobs(jobs, 2) == run_jobs(jobs, 1) == {f"j{i}": i * i for i in range(5)}
+    assert list(run_jobs(jobs, 2)) == list(jobs)
+
+
+def test_workers_from_the_environment(monkeypatch):
+    monkeypatch.setenv("FPC_VERIFY_WORKERS", "1")
+    assert workers_for(None) == 1
+    monkeypatch.setenv("FPC_VERIFY_WORKERS", "junk")
+    assert workers_for(None) >= 1
+
+
+def test_check_all_in_two_processes_is_the_serial_report(robots_dir):
+    from fpc_verify.model.robot import load_robot
+    from fpc_verify.paper import proof
+    from fpc_verify.paper.proofs import appendix_b, epsilon
+
+    mods = [appendix_b, epsilon]
+    robot = load_robot(robots_dir / "scara.toml")
+    two = proof.check_all([robot], modules=mods, workers=2).to_dict()
+    proof._RESULTS.clear()
+    one = proof.check_all([robot], modules=mods, workers=1).to_dict()
+    assert _strip(two) == _strip(one)
+    assert all("seconds" in s for s in two["steps"])
+    assert all("seconds" in c for c in two["robot_checks"][robot.source])
