@@ -52,6 +52,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="leave the simulation out (faster; the report says it was skipped)",
     )
+    p.add_argument(
+        "--summary",
+        action="store_true",
+        help="short form: verdict, statements, conditions, one plot and the refuted steps only "
+        "(at most 4 PDF pages)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress messages on stderr")
 
 
@@ -73,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
         argv=command_line(("fpc-verify", NAME), args),
         samples=args.samples,
         say=None if args.quiet else say,
+        summary=args.summary,
     )
     if not args.quiet:
         say(f"rendering {fmt} ...")

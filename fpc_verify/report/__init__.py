@@ -83,10 +83,11 @@ def build_report(
     argv: Sequence[str] | None = None,
     samples: int | None = None,
     say: Callable[[str], None] | None = None,
+    summary: bool = False,
 ) -> dict:
     """The report data (see :func:`fpc_verify.report.data.gather`), computing what is missing."""
     cert, pr, sim = compute_all(scenario, certificate, proofs, simulation, samples=samples, say=say)
-    return gather(scenario, cert, pr, sim, output=output, argv=argv)
+    return gather(scenario, cert, pr, sim, output=output, argv=argv, summary=summary)
 
 
 def render(data: dict, fmt: str) -> bytes:
@@ -122,6 +123,7 @@ def write_report(
     *,
     samples: int | None = None,
     say: Callable[[str], None] | None = None,
+    summary: bool = False,
 ) -> None:
     """Write the report of ``scenario`` to ``path`` (.html, .tex or .pdf).
 
@@ -135,6 +137,9 @@ def write_report(
         :func:`command_line`); it is the "reproduce with" line of the provenance.
     samples
         Passed to ``certify_scenario`` when the certificate is computed here.
+    summary
+        The short form: verdict, statements, conditions, one plot, the refuted steps only
+        (at most 4 PDF pages).
     """
     fmt = report_format(path)
     data = build_report(
@@ -146,6 +151,7 @@ def write_report(
         argv=argv,
         samples=samples,
         say=say,
+        summary=summary,
     )
     atomic_write(Path(path), render(data, fmt))
 

@@ -279,6 +279,7 @@ def gather(
     output: str | None = None,
     argv: Sequence[str] | None = None,
     options: Sequence[str] = (),
+    summary: bool = False,
 ) -> dict:
     """The report data of ``scenario``.
 
@@ -292,6 +293,9 @@ def gather(
     output, argv, options
         For the provenance: the output path and the command line as the user typed it
         (program first), or extra options of the equivalent ``fpc-verify report`` command.
+    summary
+        The short form (``report --summary``): verdict, statements, conditions, one plot and
+        the refuted steps only (``data["mode"]`` is ``"summary"``, else ``"full"``).
     """
     cert = certificate_view(certificate)
     data: dict[str, Any] = {
@@ -305,6 +309,9 @@ def gather(
         ),
         "provenance": provenance(scenario, output, argv, options),
     }
+    data["mode"] = "summary" if summary else "full"
+    if summary and data["simulation"].get("plots"):
+        data["simulation"]["plots"] = data["simulation"]["plots"][:1]  # one plot
     data["summary"] = summary_view(data)
     # the paths the user gave (inputs, output, the words of their command) are kept verbatim
     allowed = [scenario.source, scenario.robot.source, *([str(output)] if output else [])]

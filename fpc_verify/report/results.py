@@ -15,7 +15,7 @@ from typing import Any
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 
 VERDICT_CLASS = {"certified": "ok", "not certified": "bad", "not applicable": "bad"}
-ROBOT_CHECK_SHOWN = ("id", "robot", "statement", "status", "evidence", "required")
+ROBOT_CHECK_SHOWN = ("id", "robot", "statement", "status", "evidence", "required", "seconds")
 CONSTANT_INFO = {
     "detJ_min": ("min |det J| on W", "(3) exists"),
     "mu_m": ("lambda_min(H_x)", "Property 4"),
@@ -139,7 +139,12 @@ def proofs_view(proofs: Any) -> dict:
         "steps": steps,
         "counts": _count(steps),
         "refuted": [
-            {"id": s["id"], "equation": s.get("equation", ""), "corrected_by": s["corrected_by"]}
+            {
+                "id": s["id"],
+                "equation": s.get("equation", ""),
+                "corrected_by": s["corrected_by"],
+                "evidence": compact(s.get("evidence", ""), 400),
+            }
             for s in refuted
         ],
         "uncorrected": [s["id"] for s in refuted if s["corrected_by"] is None],
@@ -257,11 +262,71 @@ def certificate_view(cert: Any) -> dict:
             }
             for r in d.get("repairs", [])
         ],
+        "statements": statements_view(d.get("statements")),
         "equilibrium": _equilibrium_text(d.get("equilibrium")),
         "sdp": None
         if not d.get("sdp")
         else {"status": d["sdp"].get("status"), "evidence": d["sdp"].get("evidence", "")},
     }
+
+
+#: The statements a certificate may hold, in the order a report shows them.
+STATEMENT_ORDER = ("1", "1'", "1''", "local")
+
+
+def _number_text(v) -> str | None:
+    """A key number: a float, or an enclosure [lo, hi]; None for anything else."""
+    from fpc_verify.report.templating import num
+
+    if isinstance(v, bool):
+        return None
+    if isinstance(v, int | float):
+        return num(float(v))
+    if (
+        isinstance(v, list | tuple)
+        and len(v) == 2
+        and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
+    ):
+        lo, hi = num(float(v[0])), num(float(v[1]))
+        return lo if lo == hi else f"[{lo}, {hi}]"
+    return None
+
+
+def _texts(v: Any) -> list[str]:
+    return [x for x in v if isinstance(x, str)] if isinstance(v, list) else []
+
+
+def statements_view(statements: Any) -> list[dict]:
+    """The certificate's ``statements`` (Proposition 1, 1', 1'', the local verdict) as table
+    rows: id, title, verdict, status, the statement, key numbers and reasons.
+
+    Entries come from the certificate file, so each field is read defensively: a missing or
+    malformed one is shown as absent, never invented.
+    """
+    if not isinstance(statements, list):
+        return []
+    rows = []
+    for st in statements:
+        if not isinstance(st, dict):
+            continue
+        numbers = st.get("numbers") if isinstance(st.get("numbers"), dict) else {}
+        shown = [(str(k), _number_text(v)) for k, v in numbers.items()]
+        verdict = str(st.get("verdict", ""))
+        rows.append(
+            {
+                "id": str(st.get("id", "")),
+                "title": str(st.get("title", "")),
+                "verdict": verdict,
+                "verdict_class": VERDICT_CLASS.get(verdict, "warn"),
+                "status": str(st.get("status", "")),
+                "statement": str(st.get("statement", "")),
+                "numbers": [{"name": k, "value": v} for k, v in shown if v is not None],
+                "reasons": _texts(st.get("reasons")),
+                "assumptions": _texts(st.get("assumptions")),
+            }
+        )
+    rank = {k: i for i, k in enumerate(STATEMENT_ORDER)}
+    return sorted(rows, key=lambda r: rank.get(r["id"], len(rank)))
 
 
 def _degrees(q) -> list[float] | None:
