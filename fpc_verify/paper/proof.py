@@ -487,10 +487,25 @@ def check_all(
         (:func:`fpc_verify.parallel.run_jobs`; default 2, ``FPC_VERIFY_WORKERS``); the report
         is the same as with one.
     """
+    t0 = time.perf_counter()
+    jobs, cost, assemble = check_jobs(robots, scenarios, modules)
+    # Costliest first, so that the two workers finish close together.
+    done = run_jobs({k: jobs[k] for k in sorted(jobs, key=lambda k: -cost[k])}, workers)
+    report = assemble(done)
+    report.seconds = time.perf_counter() - t0
+    return report
+
+
+def check_jobs(robots: Iterable = (), scenarios: Iterable = (), modules: Sequence | None = None):
+    """The independent parts of :func:`check_all` as jobs for :func:`fpc_verify.parallel.run_jobs`.
+
+    Returns ``(jobs, cost, assemble)``: ``{name: job}``, ``{name: rough seconds}`` (for the
+    order), and ``assemble(done) -> ProofReport`` from the finished ``{name: result}`` (it may
+    hold other jobs too, e.g. the report's certificate). ``seconds`` is left to the caller.
+    """
     from fpc_verify.paper.proofs.scenario_checks import check_scenario
     from fpc_verify.paper.robot_checks import check_robot
 
-    t0 = time.perf_counter()
     mods = list(modules) if modules is not None else proof_modules()
     key = tuple((m.__name__, id(m)) for m in mods)
     robots, scenarios = list(robots), list(scenarios)
@@ -506,21 +521,21 @@ def check_all(
     for i, r in enumerate(robots):
         jobs[f"robot {i}"] = lambda r=r: check_robot(r)
         cost[f"robot {i}"] = 7.0 if r.n > 2 else 1.5
-    # Costliest first, so that the two workers finish close together.
-    jobs = {k: jobs[k] for k in sorted(jobs, key=lambda k: -cost[k])}
-    done = run_jobs(jobs, workers)
-    if key not in _RESULTS:
-        _store(key, mods, done)
-    results, conclusions = run_steps(mods)
-    report = ProofReport(results, conclusions)
-    for i, r in enumerate(robots):
-        report.robot_checks[r.source] = done[f"robot {i}"]
-    for i, sc in enumerate(scenarios):
-        rc, ac = done[f"scenario {i}"]
-        report.robot_checks[f"{sc.robot.source} on {sc.source}"] = rc
-        report.assumption_checks.extend(ac)
-    report.seconds = time.perf_counter() - t0
-    return report
+
+    def assemble(done: dict) -> ProofReport:
+        if key not in _RESULTS:
+            _store(key, mods, done)
+        results, conclusions = run_steps(mods)
+        report = ProofReport(results, conclusions)
+        for i, r in enumerate(robots):
+            report.robot_checks[r.source] = done[f"robot {i}"]
+        for i, sc in enumerate(scenarios):
+            rc, ac = done[f"scenario {i}"]
+            report.robot_checks[f"{sc.robot.source} on {sc.source}"] = rc
+            report.assumption_checks.extend(ac)
+        return report
+
+    return jobs, cost, assemble
 
 
 def _store(key, mods, done: dict) -> None:
