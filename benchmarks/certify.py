@@ -1,19 +1,25 @@
-"""Time to certify each bundled scenario: sampled estimates only (baseline) vs sound bounds.
+"""Time of ``certify-gains`` (issue 15, point 2), each ratio against a baseline run beside it.
 
-Usage: ``python benchmarks/certify.py [--samples N] [--only NAME ...] [--no-repairs]``
+Usage: ``python benchmarks/certify.py [--samples N] [--only NAME ...] [--no-repairs] [--all]``
 
-For every scenario file in ``robots/`` (a file with a ``[scenario]`` table) it runs, in this
-process, the same pipeline as ``certify-gains``: workspace constants, certificate, repairs.
-First with ``sound=False`` (sampling only: the baseline), then with sound bounds, and prints
-both times and their ratio. Targets of issue 5: sound certification of the SCARA scenario in
-under 20 s, of the 3-DOF one in under 3 minutes, on a 2-core machine.
+Default: the command line itself, in fresh processes, on the SCARA experiment and the 3-DOF
+section 5 scenario (targets: 3 s and 10 s cold, 1 s for the SCARA with a warm cache):
+
+* baseline: one process (``FPC_VERIFY_WORKERS=1``), cold constants cache (``--no-cache``);
+* two processes, cold cache (an empty ``FPC_VERIFY_CACHE``); ratio against the baseline;
+* two processes, warm cache (the constants of the previous run, re-checked by the kernel).
+
+``--all`` adds the older in-process table for every scenario file in ``robots/``: sampled
+estimates only (baseline) vs sound bounds. Prints the machine's load average.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import subprocess
 import sys
+import tempfile
 import time
 import tomllib
 from pathlib import Path
@@ -60,18 +66,73 @@ def run(path: Path, sound: bool, samples: int, repairs: bool) -> tuple[float, di
     return total, {"bounds": t_bounds, "verdict": cert.verdict, "repairs": n_rep}
 
 
+CLI_TARGETS = {
+    "scara_experiment.toml": (3.0, 1.0),
+    "anthropomorphic3_simulation.toml": (10.0, None),
+}
+
+
+def cli(name: str, workers: int, cache: Path, *extra: str) -> tuple[float, int]:
+    env = {
+        **os.environ,
+        "FPC_VERIFY_WORKERS": str(workers),
+        "FPC_VERIFY_CACHE": str(cache),
+        "PYTHONPATH": str(ROOT),
+    }
+    cmd = [sys.executable, "-m", "fpc_verify", "certify", f"robots/{name}", *extra]
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
+    return time.perf_counter() - t0, p.returncode
+
+
+def command_line(args) -> int:
+    load = os.getloadavg()
+    print(f"cpus: {os.cpu_count()}, load average: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    print("certify-gains SCENARIO, fresh processes (cold = empty constants cache)")
+    print(
+        f"{'scenario':<34}{'1 proc cold':>12}{'2 proc cold':>12}{'ratio':>7}"
+        f"{'2 proc warm':>12}{'ratio':>7}  targets (cold / warm)"
+    )
+    extra = [] if not args.no_repairs else ["--no-repairs"]
+    if args.samples != 20000:
+        extra += ["--samples", str(args.samples)]
+    worst = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, (t_cold, t_warm) in CLI_TARGETS.items():
+            if args.only and not any(o in name for o in args.only):
+                continue
+            cache = Path(tmp) / name
+            base, _ = cli(name, 1, cache, "--no-cache", *extra)
+            cold, _ = cli(name, 2, cache, *extra)
+            warm, rc = cli(name, 2, cache, *extra)
+            ok_cold = min(base, cold) < t_cold
+            ok_warm = t_warm is None or warm < t_warm
+            worst |= not (ok_cold and ok_warm)
+            goal = f"{t_cold:g} s {'ok' if ok_cold else 'MISSED'}"
+            if t_warm is not None:
+                goal += f" / {t_warm:g} s {'ok' if ok_warm else 'MISSED'}"
+            print(
+                f"{name:<34}{base:>11.2f}s{cold:>11.2f}s{base / cold:>6.2f}x"
+                f"{warm:>11.2f}s{base / warm:>6.2f}x  {goal} (exit {rc})"
+            )
+    return int(worst)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=20000)
     ap.add_argument("--only", nargs="*", default=[])
     ap.add_argument("--no-repairs", action="store_true")
+    ap.add_argument("--all", action="store_true", help="also the in-process table (all files)")
     args = ap.parse_args(argv)
-    print(f"cpus: {os.cpu_count()}, samples: {args.samples}")
+    worst = command_line(args)
+    if not args.all:
+        return worst
+    print(f"\nin process, cpus: {os.cpu_count()}, samples: {args.samples}")
     print(
         f"{'scenario':<36}{'sampled [s]':>12}{'sound [s]':>11}{'bounds [s]':>11}{'ratio':>8}"
         f"{'target':>9}  verdict"
     )
-    worst = 0
     for p in scenarios(args.only):
         t_base, _ = run(p, False, args.samples, not args.no_repairs)
         t_sound, info = run(p, True, args.samples, not args.no_repairs)
