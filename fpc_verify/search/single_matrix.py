@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import math
 
-import cvxpy as cp
 import numpy as np
 
 from fpc_verify.kernel.single_matrix import (
@@ -74,6 +73,8 @@ def _float_consts(c: dict) -> dict:
 
 
 def _solve_eps(f: dict, scale: float) -> float | None:
+    import cvxpy as cp  # here: the symbolic claims of this module are used without a solver
+
     e, a = cp.Variable(), cp.Variable()
     es = e * scale
     Q = Q_matrix(es, f)
@@ -109,6 +110,8 @@ def _best_alpha(f: dict, eps: float) -> float | None:
     lam1 = float(np.linalg.eigvalsh(np.array(scaled(1.0), dtype=float))[0])
     if lam1 <= 0:
         return None
+    import cvxpy as cp
+
     a, tau = cp.Variable(), cp.Variable()
     prob = cp.Problem(
         cp.Maximize(tau), [cp.bmat(scaled(a)) - tau * lam1 * np.eye(2) >> 0, 1 - a >= tau, a <= 1]
