@@ -39,9 +39,13 @@ def run_jobs(jobs: dict[str, Callable[[], object]], workers: int | None = None) 
     the pool breaks, the jobs run here, one after another.
     """
     import multiprocessing as mp
+    import threading
 
     workers = min(workers_for(workers), len(jobs))
-    if workers > 1 and "fork" in mp.get_all_start_methods() and not _JOBS:
+    # Fork only from a single-threaded, non-daemon process: a daemon (e.g. a Dask worker) may
+    # not have children, and a fork beside other threads (a Dask client) can inherit a held lock.
+    safe = threading.active_count() == 1 and not mp.current_process().daemon
+    if workers > 1 and safe and "fork" in mp.get_all_start_methods() and not _JOBS:
         from concurrent.futures import ProcessPoolExecutor
 
         _JOBS.update(jobs)  # the forked workers inherit the jobs (closures do not pickle)
@@ -49,7 +53,15 @@ def run_jobs(jobs: dict[str, Callable[[], object]], workers: int | None = None) 
             with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
                 futures = {name: pool.submit(_run_job, name) for name in jobs}
                 return {name: f.result() for name, f in futures.items()}
-        except (OSError, RuntimeError, EOFError, ImportError, AttributeError, TypeError):
+        except (
+            OSError,
+            RuntimeError,
+            EOFError,
+            ImportError,
+            AttributeError,
+            TypeError,
+            AssertionError,
+        ):
             pass  # BrokenProcessPool is a RuntimeError; a pickling problem a TypeError
         finally:
             _JOBS.clear()
