@@ -39,3 +39,23 @@ def test_check_all_in_two_processes_is_the_serial_report(robots_dir):
     assert _strip(two) == _strip(one)
     assert all("seconds" in s for s in two["steps"])
     assert all("seconds" in c for c in two["robot_checks"][robot.source])
+
+
+def test_jobs_really_run_in_other_processes():
+    import os
+
+    pids = run_jobs({i: os.getpid for i in range(4)}, 2)
+    assert os.getpid() not in pids.values()
+    assert set(run_jobs({i: os.getpid for i in range(2)}, 1).values()) == {os.getpid()}
+
+
+def test_an_input_error_in_a_worker_reaches_the_caller():
+    import pytest
+
+    from fpc_verify.errors import InputError
+
+    def bad():
+        raise InputError("f.toml", "workspace", "singular")
+
+    with pytest.raises(InputError, match="f.toml: workspace: singular"):
+        run_jobs({"a": bad, "b": lambda: 1}, 2)
