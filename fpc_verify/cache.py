@@ -141,6 +141,12 @@ def recheck_constants(robot, box, entries: dict) -> tuple[dict | None, str]:
         other = d.get("upper") if d.get("side") == "lower" else d.get("lower")
         if other is None:
             return None, f"{name}: cached entry has no attained side to re-derive"
+        try:  # the shown sampled value lies in the enclosure, as workspace_constants makes it
+            inside = float(d["lower"]) <= float(d["sampled"]) <= float(d["upper"])
+        except (KeyError, TypeError, ValueError):
+            inside = False
+        if not inside:
+            return None, f"{name}: cached sampled value is outside its enclosure"
         try:
             ok, msg = recheck_bound(robot, d, box, key=name)
             bound = Bound.from_dict(d) if ok else None

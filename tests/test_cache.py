@@ -188,3 +188,14 @@ def test_parallel_bisection_builds_the_serial_tree(scara, fresh):
     two = prove_positive_parallel(phi, dom, workers=2, pieces=5)
     assert one.proved and two.proved and one.leaves > 5
     assert (two.tree, two.leaves, two.boxes) == (one.tree, one.leaves, one.boxes)
+
+
+def test_sampled_value_outside_the_enclosure_is_rejected(store, scara, fresh):
+    _run(scara)
+    p = _entry(store)
+    doc = json.loads(p.read_text())
+    doc["constants"]["k_c"]["sampled"] = 1e6  # a shown value the enclosure contradicts
+    p.write_text(json.dumps(doc))
+    out, how, n = _run(scara)
+    assert n == 1 and how.startswith("rejected: k_c")
+    assert _dicts(out) == _dicts(fresh)
