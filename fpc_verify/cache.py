@@ -19,6 +19,12 @@ re-proved leaf by leaf in ball arithmetic, the attained side re-derived at its s
 Anything else (an unreadable file, bad JSON, a wrong key, one failed re-check) makes the whole
 entry a miss: the constants are recomputed and the entry rewritten. Writes are atomic (a
 temporary file in the same directory, then ``os.replace``), so a crash never leaves half a file.
+
+What is deliberately *not* cached: the compiled arb/Taylor models of the robot
+(:mod:`fpc_verify.kernel.arbmodel`). They are the kernel's own evaluators, the thing every
+re-check runs; loading them from a file anyone can write would make the re-check trust that
+file. A warm run rebuilds them from the robot file (SCARA about 0.3 s, the 3-DOF arm several
+seconds of sympy derivation), and likewise the saturation check, whose verdict has no witness.
 """
 
 from __future__ import annotations
