@@ -33,9 +33,16 @@ def test_check_all_in_two_processes_is_the_serial_report(robots_dir):
 
     mods = [appendix_b, epsilon]
     robot = load_robot(robots_dir / "scara.toml")
-    two = proof.check_all([robot], modules=mods, workers=2).to_dict()
-    proof._RESULTS.clear()
-    one = proof.check_all([robot], modules=mods, workers=1).to_dict()
+    key = tuple((m.__name__, id(m)) for m in mods)
+    saved = proof._RESULTS.pop(key, None)
+    try:
+        two = proof.check_all([robot], modules=mods, workers=2).to_dict()
+        proof._RESULTS.pop(key)
+        one = proof.check_all([robot], modules=mods, workers=1).to_dict()
+    finally:  # leave the process's step results as they were
+        proof._RESULTS.pop(key, None)
+        if saved is not None:
+            proof._RESULTS[key] = saved
     assert _strip(two) == _strip(one)
     assert all("seconds" in s for s in two["steps"])
     assert all("seconds" in c for c in two["robot_checks"][robot.source])

@@ -322,7 +322,8 @@ def run_only(ids: Iterable[str]) -> dict[str, StepResult]:
     Results of a full :func:`run_steps` in this process are reused. Returns id -> result; an
     id that no step has is absent.
     """
-    full = next(iter(_RESULTS.values()), None)
+    # only a run of every proof module can answer for any id (not, say, a run of two modules)
+    full = _RESULTS.get(tuple((m.__name__, id(m)) for m in proof_modules()))
     if full is not None:
         by = {r.id: r for r in full[0]}
         return {i: by[i] for i in ids if i in by}
