@@ -519,8 +519,7 @@ def certify_scenario(
     repairs
         Search for the smallest changes that certify when the verdict is not ``certified``.
     cache
-        Reuse workspace constants from the disk cache (:mod:`fpc_verify.cache`; every cached
-        witness is re-checked by the kernel first) and store new ones there.
+        Reuse kernel-re-checked workspace constants from the disk cache (:mod:`fpc_verify.cache`).
     """
     from fpc_verify.progress import Progress
     from fpc_verify.search import workspace_constants  # heavy: imported only for a real run
@@ -530,12 +529,7 @@ def certify_scenario(
     pending = _corrections.PendingCorrections()
     with Progress("workspace constants", enabled=None if progress else False) as bar:
         bounds = workspace_constants(
-            scenario.robot,
-            scenario.workspace,
-            samples=samples,
-            sound=sound,
-            progress=bar,
-            cache=cache,
+            scenario.robot, scenario.workspace, samples, sound, bar, cache=cache
         )
     image = WorkspaceImage(scenario.robot, scenario.workspace)
     fr = image.force_range(force_law(scenario.environment))

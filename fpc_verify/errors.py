@@ -26,9 +26,6 @@ class InputError(Exception):
         self.problem = problem
         super().__init__(self.line())
 
-    def __reduce__(self):  # pickled by its fields: it crosses process boundaries intact
-        return (type(self), (self.source, self.field, self.problem))
-
     def line(self) -> str:
         """``error: SOURCE: FIELD: PROBLEM`` on one line (newlines in any part become spaces)."""
         where = f"{self.source}: {self.field}" if self.field else self.source
