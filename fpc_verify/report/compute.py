@@ -59,50 +59,22 @@ def compute_all(
     samples: int | None = None,
     run_simulation: bool = True,
     say: Callable[[str], None] | None = None,
-    workers: int | None = None,
 ):
     """Fill in whichever of the three results was not given (None); returns the triple.
 
     ``simulation=False`` or ``run_simulation=False`` skips the simulation (the report then
-    says it was skipped). The missing parts (certificate, each proof module, the scenario's
-    checks, the simulation) are independent: they run as one batch of jobs over ``workers``
-    forked processes (:func:`fpc_verify.parallel.run_jobs`, default 2), costliest first.
+    says it was skipped).
     """
-    from fpc_verify.parallel import run_jobs, workers_for
-
     tell = say or (lambda _msg: None)
-    parallel = workers_for(workers) > 1
-    jobs: dict = {}
-    cost: dict = {}
-    assemble = None
     if certificate is None:
-        # a progress bar from a worker would interleave with the others: only when serial
-        jobs["certificate"] = lambda: run_certificate(
-            scenario, samples=samples, progress=say is not None and not parallel
-        )
-        cost["certificate"] = 12.0 if scenario.robot.n > 2 else 6.0
         tell("certifying the gain set (sound bounds) ...")
+        certificate = run_certificate(scenario, samples=samples, progress=say is not None)
     if proofs is None:
-        try:
-            from fpc_verify.paper.proof import check_jobs
-        except ImportError as exc:
-            proofs = _missing("proof check", "fpc_verify.paper.proof.check_all", exc)
-        else:
-            pj, pc, assemble = check_jobs([], [scenario])
-            jobs.update(pj)
-            cost.update(pc)
-            tell("checking the proofs ...")
+        tell("checking the proofs ...")
+        proofs = run_proofs(scenario)
     if simulation is False or not run_simulation:
         simulation = None
     elif simulation is None:
-        jobs["simulation"] = lambda: run_simulations(scenario)
-        cost["simulation"] = 3.0
         tell("simulating (velocity estimator, backward difference) ...")
-    done = run_jobs({k: jobs[k] for k in sorted(jobs, key=lambda k: -cost[k])}, workers)
-    if "certificate" in done:
-        certificate = done["certificate"]
-    if assemble is not None:
-        proofs = assemble(done)
-    if "simulation" in done:
-        simulation = done["simulation"]
+        simulation = run_simulations(scenario)
     return certificate, proofs, simulation
