@@ -89,6 +89,7 @@ def certify_scenario(
     *,
     sound: bool = True,
     repairs: bool = True,
+    cache: bool = True,
 ) -> Certificate:
     """The whole job of ``certify-gains``: workspace constants, then :func:`certify`, then repairs.
 
@@ -104,6 +105,8 @@ def certify_scenario(
         ``False``: sampled estimates only (fast; such a certificate never says ``certified``).
     repairs
         Search for the smallest changes that certify when the verdict is not ``certified``.
+    cache
+        Reuse kernel-re-checked workspace constants from the disk cache (:mod:`fpc_verify.cache`).
     """
     from fpc_verify.progress import Progress
     from fpc_verify.search import workspace_constants  # heavy: imported only for a real run
@@ -113,7 +116,7 @@ def certify_scenario(
     pending = _corrections.PendingCorrections()
     with Progress("workspace constants", enabled=None if progress else False) as bar:
         bounds = workspace_constants(
-            scenario.robot, scenario.workspace, samples=samples, sound=sound, progress=bar
+            scenario.robot, scenario.workspace, samples, sound, bar, cache=cache
         )
     image = WorkspaceImage(scenario.robot, scenario.workspace)
     fr = image.force_range(force_law(scenario.environment))

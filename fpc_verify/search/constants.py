@@ -18,6 +18,7 @@ from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.kernel.witness import PERIOD_BOX, identically_zero, periodic_in
 from fpc_verify.model.robot import Robot
 from fpc_verify.model.symbolic import NumericModel
+from fpc_verify.parallel import run_jobs, workers_for
 from fpc_verify.search.prove import ClaimResult, prove_claim, prove_velocity, remaining
 from fpc_verify.search.sampling import Estimate, estimate, points
 
@@ -116,6 +117,8 @@ def workspace_constants(
     time_budget: float | None = None,
     exact_velocity: bool | None = None,
     sos: bool = True,
+    cache: bool = False,
+    workers: int | None = None,
 ) -> dict[str, Bound]:
     """The constants of Properties 2-6 over the joint box ``box`` (radians, one (lo, hi) each).
 
@@ -147,6 +150,13 @@ def workspace_constants(
     The box is taken exactly as the given floats (a box in degrees converted to radians is the
     float box it converts to).
 
+    ``workers``: processes (forked) the independent claims are proved in (default
+    :data:`WORKERS`); the results are the same as with one.
+
+    ``cache``: reuse the constants of an earlier run on the same robot, box and settings from
+    the disk cache (:mod:`fpc_verify.cache`) once the kernel re-checks every witness (a failed
+    re-check recomputes them); a sound result is stored there. Not with ``time_budget``.
+
     Raises
     ------
     InputError
@@ -154,9 +164,30 @@ def workspace_constants(
         location in degrees.
     """
     box = check_box(robot, box)
+    report = progress or (lambda f, m: None)
+    if cache and sound and time_budget is None:
+        from fpc_verify.cache import cached_constants
+
+        settings = {"samples": int(samples), "exact_velocity": exact_velocity, "sos": bool(sos)}
+        out, how = cached_constants(
+            robot,
+            box,
+            lambda: workspace_constants(
+                robot,
+                box,
+                samples,
+                True,
+                progress,
+                exact_velocity=exact_velocity,
+                sos=sos,
+                workers=workers,
+            ),
+            **settings,
+        )
+        report(1.0, f"constants: cache {how}")
+        return out
     nm, am = models(robot)
     n = robot.n
-    report = progress or (lambda f, m: None)
     report(0.0, "sampling det J")
     sign, det_scale = singularity_check(nm, am, robot, box, samples)
     deadline = None if time_budget is None else time.monotonic() + time_budget
@@ -190,8 +221,8 @@ def workspace_constants(
         + [f"B_g{i + 1}" for i in range(n)]
         + [f"B_J{i + 1}" for i in range(n)]
     )
-    for i, name in enumerate(position):
-        report(0.35 + 0.25 * i / len(position), f"proving {name}")
+
+    def position_claim(name: str) -> ClaimResult:
         res = _zero_bound(am, name, ests[name])
         if res is None:
             res = prove_claim(nm, am, name, box, ests[name], sign, deadline)
@@ -209,9 +240,26 @@ def workspace_constants(
                     note="det J != 0 on the box not proved: the congruence "
                     "H_x >= mu I <=> H - mu J^T J >= 0 needs it",
                 )
-        out[name] = _bound(am, name, res.estimate, res, box)
-    report(0.6, "proving k_c, k_c34 (Frobenius form)")
-    kF = prove_claim(nm, am, "k_F", box, estimate(nm, "k_F", box, samples), 1, deadline)
+        return res
+
+    # k_F is the costliest claim for n >= 3: its bisection is split over the workers; the
+    # position claims (with their SOS searches) then run side by side.
+    report(0.35, "proving k_c, k_c34 (Frobenius form)")
+    kF = prove_claim(
+        nm,
+        am,
+        "k_F",
+        box,
+        estimate(nm, "k_F", box, samples),
+        1,
+        deadline,
+        workers=workers_for(workers),
+    )
+    report(0.45, f"proving {', '.join(position)}")
+    jobs = {name: (lambda name=name: position_claim(name)) for name in position}
+    done = run_jobs(jobs, workers)
+    for name in position:
+        out[name] = _bound(am, name, done[name].estimate, done[name], box)
     vel = {name: kF for name in ("k_c", "k_c34")}
     loose = [
         name
