@@ -288,22 +288,29 @@ def test_edited_robot_file_is_rejected(honest, tmp_path):
 # ------------------------------------------------- the statements of issue 11 (end-to-end 1'')
 
 
-@pytest.fixture(scope="module")
-def wall_honest(tmp_path_factory):
-    """An honest certificate of robots/scara_wall.toml, certified end to end by 1''."""
+def _honest_with_statements(tmp_path_factory, scenario: str):
+    """An honest certificate of ``robots/<scenario>`` with its statements, saved and accepted by
+    recheck: (dir, path, doc, cert, recheck report)."""
     from fpc_verify.paper.statements import attach_statements
 
-    d = tmp_path_factory.mktemp("tamper_wall")
-    for name in ("scara_wall.toml", "scara.toml"):
+    d = tmp_path_factory.mktemp("tamper_" + scenario.removesuffix(".toml"))
+    for name in (scenario, "scara.toml"):
         shutil.copy(SPRING.parent / name, d / name)
-    sc, cert, *_ = run(d / "scara_wall.toml")
+    sc, cert, *_ = run(d / scenario)
     attach_statements(cert, sc)
-    assert cert.verdict == CERTIFIED and cert.prop1 == "not applicable"
     doc = document(cert, sc)
     path = d / "cert.json"
     save(doc, path)
     rep = recheck(path)
     assert rep.ok, rep.failures
+    return d, path, doc, cert, rep
+
+
+@pytest.fixture(scope="module")
+def wall_honest(tmp_path_factory):
+    """An honest certificate of robots/scara_wall.toml, certified end to end by 1''."""
+    d, path, doc, cert, rep = _honest_with_statements(tmp_path_factory, "scara_wall.toml")
+    assert cert.verdict == CERTIFIED and cert.prop1 == "not applicable"
     assert any("obstructions are search output, not compared" in c for c in rep.checks)
     return d, path, doc
 
@@ -379,20 +386,9 @@ def test_obstructions_are_search_output_and_not_compared(wall_honest, tmp_path):
 @pytest.fixture(scope="module")
 def world_honest(tmp_path_factory):
     """An honest certificate of Table 4 (world frame): 1'' not covered, the local entry cited."""
-    from fpc_verify.paper.statements import attach_statements
-
-    d = tmp_path_factory.mktemp("tamper_world")
-    for name in ("scara_experiment.toml", "scara.toml"):
-        shutil.copy(SPRING.parent / name, d / name)
-    sc, cert, *_ = run(d / "scara_experiment.toml")
-    attach_statements(cert, sc)
+    d, path, doc, cert, _ = _honest_with_statements(tmp_path_factory, "scara_experiment.toml")
     local = next(s for s in cert.statements if s["id"] == "local")
     assert local["status"] == "cited" and local["verdict"] == CERTIFIED, local
-    doc = document(cert, sc)
-    path = d / "cert.json"
-    save(doc, path)
-    rep = recheck(path)
-    assert rep.ok, rep.failures
     return d, path, doc
 
 

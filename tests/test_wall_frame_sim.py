@@ -14,28 +14,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fpc_verify.model.scenario import Sensors, load_scenario
+from fpc_verify.model.scenario import GAIN_KEYS, Sensors, load_scenario
 from fpc_verify.sim import lyapunov as ly
 from fpc_verify.sim.metrics import equilibrium
 from fpc_verify.sim.reference import reference_run
 from fpc_verify.sim.simulate import simulate, simulate_batch
 
 ROBOTS = Path(__file__).parent.parent / "robots"
-GAIN_FIELDS = (
-    "K_P",
-    "K_F",
-    "K_D",
-    "A",
-    "B",
-    "M_P",
-    "M_F",
-    "M_D",
-    "M_E",
-    "L_P",
-    "L_F",
-    "L_D",
-    "L_E",
-)
 
 
 def wall(*overrides: str):
@@ -81,7 +66,7 @@ def _mapped_world_twin(sc):
     g = sc.gains
     mapped = {
         f: None if getattr(g, f) is None else tuple(getattr(g, f)[perm[i]] for i in range(sc.m))
-        for f in GAIN_FIELDS
+        for f in GAIN_KEYS
     }
     return replace(sc, frame="world", gains=replace(g, **mapped)), perm
 

@@ -115,6 +115,16 @@ def _combine(a, b, sign):
     return out
 
 
+def _accumulate(out: dict, key, c) -> None:
+    """Add c to the coefficient of ``key`` in ``out``, dropping the term when it cancels."""
+    v = out.get(key)
+    v = c if v is None else v + c
+    if v:
+        out[key] = v
+    else:
+        out.pop(key, None)
+
+
 class Trig:
     """A trigonometric polynomial: ``{(kind, freq): coefficient}`` over a :class:`Basis`."""
 
@@ -144,23 +154,12 @@ class Trig:
                 return
         elif kind == SIN and s < 0:
             c = -c
-        key = (kind, f)
-        v = out.get(key)
-        v = c if v is None else v + c
-        if v:
-            out[key] = v
-        else:
-            out.pop(key, None)
+        _accumulate(out, (kind, f), c)
 
     def __add__(self, other: Trig) -> Trig:
         out = dict(self.terms)
         for key, c in other.terms.items():
-            v = out.get(key)
-            v = c if v is None else v + c
-            if v:
-                out[key] = v
-            else:
-                out.pop(key, None)
+            _accumulate(out, key, c)
         return Trig(self.basis, out)
 
     def __neg__(self) -> Trig:

@@ -242,22 +242,7 @@ def _diag(tab: Table, name: str, m: int, positive=True, default=None):
 
 
 def _gains(tab: Table, m: int) -> Gains:
-    allowed = {
-        "K_P",
-        "K_F",
-        "K_D",
-        "A",
-        "B",
-        "M_P",
-        "M_F",
-        "M_D",
-        "M_E",
-        "L_P",
-        "L_F",
-        "L_D",
-        "L_E",
-        "saturation",
-    }
+    allowed = {*GAIN_KEYS, "saturation"}
     tab.unknown_keys(allowed)
     sat = tab.table("saturation", default={})
     sat.unknown_keys({"P", "F", "D", "E"})
