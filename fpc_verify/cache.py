@@ -126,19 +126,20 @@ def write(kind: str, key: str, data: dict) -> bool:
         return False
 
 
-def recheck_constants(robot, box, entries: dict) -> tuple[dict | None, str]:
+def recheck_constants(robot, box, entries: dict, names=None) -> tuple[dict | None, str]:
     """Bounds rebuilt from cached ``Bound.to_dict()`` entries, each re-checked by the kernel.
 
     Returns ``(bounds, message)``; ``bounds`` is None unless every constant the robot has is
     present, ``proved``, has its attained side, and passes
-    :func:`~fpc_verify.kernel.witness.recheck_bound` on ``box``.
+    :func:`~fpc_verify.kernel.witness.recheck_bound` on ``box``. ``names``: the constants the
+    entry must hold instead (``workspace_constants(..., only=names)``).
     """
     from fpc_verify.kernel.bound import Bound, constant_names
     from fpc_verify.kernel.witness import recheck_bound
 
-    names = constant_names(robot.n)
+    names = constant_names(robot.n) if names is None else list(names)
     if not isinstance(entries, dict) or sorted(entries) != sorted(names):
-        return None, "cached entry does not hold exactly the robot's constants"
+        return None, "cached entry does not hold exactly the constants asked for"
     out = {}
     for name in names:
         d = entries[name]
@@ -164,11 +165,13 @@ def recheck_constants(robot, box, entries: dict) -> tuple[dict | None, str]:
     return out, f"{len(out)} cached constants re-checked by the kernel"
 
 
-def cached_constants(robot, box, compute, **settings):
+def cached_constants(robot, box, compute, names=None, **settings):
     """``compute()`` (the workspace constants), or the cached ones once the kernel re-checks them.
 
     Returns ``(bounds, how)`` with ``how`` one of ``"hit"``, ``"miss"``, ``"rejected: ..."``.
     Only a result whose every constant is proved is stored (others cannot be re-checked).
+    ``names``: the constants ``compute`` returns, if not all of the robot's (they must be in
+    ``settings`` too, so that they are part of the key).
     """
     from fpc_verify.kernel.bound import Bound
 
@@ -176,7 +179,10 @@ def cached_constants(robot, box, compute, **settings):
     doc = read("constants", key)
     how = "miss"
     if doc is not None:
-        bounds, msg = recheck_constants(robot, box, doc.get("constants"))
+        from fpc_verify.progress import stage
+
+        with stage("sound re-check"):
+            bounds, msg = recheck_constants(robot, box, doc.get("constants"), names)
         if bounds is not None:
             return bounds, "hit"
         how = f"rejected: {msg}"

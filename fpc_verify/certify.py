@@ -93,6 +93,13 @@ def certify_scenario(
 ) -> Certificate:
     """The whole job of ``certify-gains``: workspace constants, then :func:`certify`, then repairs.
 
+    The corrections' proof steps are checked in a forked process meanwhile (the second core),
+    and the statements and repairs are computed while they run, on the assumption that every
+    correction is confirmed (the usual case: then confirming them changes only
+    ``corrections``); if one is not, the certificate is evaluated again in the plain order
+    (corrections, statements, repairs), so the answer never depends on the overlap.
+    ``cert.timings`` holds the wall seconds per stage (:class:`fpc_verify.progress.Timings`).
+
     Parameters
     ----------
     scenario
@@ -108,26 +115,97 @@ def certify_scenario(
     cache
         Reuse kernel-re-checked workspace constants from the disk cache (:mod:`fpc_verify.cache`).
     """
-    from fpc_verify.progress import Progress
-    from fpc_verify.search import workspace_constants  # heavy: imported only for a real run
-    from fpc_verify.search.repairs import propose
+    from fpc_verify.progress import Progress, recording, stage
 
-    samples = 20000 if samples is None else samples
-    pending = _corrections.PendingCorrections()
-    with Progress("workspace constants", enabled=None if progress else False) as bar:
-        bounds = workspace_constants(
-            scenario.robot, scenario.workspace, samples, sound, bar, cache=cache
-        )
-    image = WorkspaceImage(scenario.robot, scenario.workspace)
-    fr = image.force_range(force_law(scenario.environment))
-    cert = certify(scenario, bounds, image=image, force_range=fr, sound=sound)
-    cert = _corrections.apply_corrections(cert, scenario, pending.results())
-    from fpc_verify.paper.statements import attach_statements  # issue 11: 1', 1'', local
+    with recording() as timings:
+        steps = _correction_steps()  # first: the child starts at once
+        try:
+            with stage("imports"):
+                from fpc_verify.search import workspace_constants  # heavy: only for a real run
+                from fpc_verify.search.repairs import propose
 
-    attach_statements(cert, scenario)  # the verdict is also certified by a certified 1'/1''
-    if repairs and cert.verdict != CERTIFIED:
-        cert.repairs = [r.to_dict() for r in propose(scenario, cert, bounds, image, fr)]
+            samples = 20000 if samples is None else samples
+            with Progress("workspace constants", enabled=None if progress else False) as bar:
+                with stage("bounds"):
+                    bounds = workspace_constants(
+                        scenario.robot, scenario.workspace, samples, sound, bar, cache=cache
+                    )
+
+            with stage("workspace image"):
+                image = WorkspaceImage(scenario.robot, scenario.workspace)
+                fr = image.force_range(force_law(scenario.environment))
+
+            def evaluate():
+                with stage("conditions"):
+                    return certify(scenario, bounds, image=image, force_range=fr, sound=sound)
+
+            def finish(cert):
+                from fpc_verify.paper.statements import attach_statements  # 1', 1'', local
+
+                with stage("statements"):
+                    attach_statements(cert, scenario)  # a certified 1'/1'' certifies too
+                if repairs and cert.verdict != CERTIFIED:
+                    with stage("repairs"):
+                        found = propose(scenario, cert, bounds, image, fr, cache=cache)
+                        cert.repairs = [r.to_dict() for r in found]
+                return cert
+
+            cert = finish(evaluate())
+            with stage("proof steps"):
+                results = steps()
+        except BaseException:
+            steps.cancel()
+            raise
+        if _corrections.confirmed_corrections(results)[1]:  # one not confirmed: plain order
+            cert = _corrections.apply_corrections(evaluate(), scenario, results)
+            cert = finish(cert)
+        else:
+            cert = _corrections.apply_corrections(cert, scenario, results)
+        timings.notes["proof steps (forked)"] = steps.seconds
+        cert.timings = timings.to_dict()
     return cert
+
+
+class _CorrectionSteps:
+    """The corrections' proof steps (:data:`fpc_verify.paper.correction_table.CORRECTION_TABLE`)
+    checked in a forked process (:class:`fpc_verify.parallel.Background`); once per process, as
+    the steps do not depend on the robot. Calling it gives ``{id: result}`` (a crash of the check
+    is an ``error`` status for every step, never a confirmation)."""
+
+    _done: dict | None = None
+
+    def __init__(self):
+        from fpc_verify.parallel import Background
+
+        self.seconds = 0.0
+        self._bg = None if _CorrectionSteps._done is not None else Background(_step_results)
+
+    def __call__(self) -> dict:
+        from types import SimpleNamespace
+
+        from fpc_verify.kernel.status import ERROR
+
+        raw = _CorrectionSteps._done
+        if raw is None:
+            try:
+                raw = _CorrectionSteps._done = self._bg.result()
+            except Exception as exc:  # noqa: BLE001 - an error, never a confirmation
+                ids = [i for _, r, c in _corrections.CORRECTION_TABLE for i in (*r, *c)]
+                raw = {i: (ERROR, f"{type(exc).__name__}: {exc}") for i in ids}
+            self.seconds = self._bg.seconds
+        return {k: SimpleNamespace(status=st, evidence=ev) for k, (st, ev) in raw.items()}
+
+    def cancel(self) -> None:
+        if self._bg is not None:
+            self._bg.cancel()
+
+
+def _step_results() -> dict:
+    return _corrections._correction_results()
+
+
+def _correction_steps() -> _CorrectionSteps:
+    return _CorrectionSteps()
 
 
 from fpc_verify._callable import callable_module  # noqa: E402 - the module is also the API call

@@ -66,3 +66,74 @@ def run_jobs(jobs: dict[str, Callable[[], object]], workers: int | None = None) 
         finally:
             _JOBS.clear()
     return {name: job() for name, job in jobs.items()}
+
+
+def _background_child(job, conn) -> None:
+    import time
+
+    t = time.perf_counter()
+    try:
+        out = (True, job(), time.perf_counter() - t)
+    except BaseException as exc:  # noqa: BLE001 - reported to the parent, never lost
+        out = (False, f"{type(exc).__name__}: {exc}", time.perf_counter() - t)
+    try:
+        conn.send(out)
+    finally:
+        conn.close()
+
+
+class Background:
+    """One deterministic job in a forked process while this one works on (the second core).
+
+    Unlike a ``ProcessPoolExecutor`` it starts no thread here, so :func:`run_jobs` can still
+    fork its workers meanwhile. :meth:`result` waits for the answer (raising ``RuntimeError``
+    with the child's message if the job raised or the child died). Inside a daemon or a
+    threaded process, or where fork is unavailable, the job runs in :meth:`result`, here.
+    """
+
+    def __init__(self, job: Callable[[], object]):
+        import multiprocessing as mp
+        import threading
+
+        self._job, self._proc, self._conn = job, None, None
+        #: wall seconds the job took (in the child, or here)
+        self.seconds = 0.0
+        safe = threading.active_count() == 1 and not mp.current_process().daemon
+        if not safe or "fork" not in mp.get_all_start_methods():
+            return
+        try:
+            ctx = mp.get_context("fork")
+            recv, send = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_background_child, args=(job, send), daemon=True)
+            proc.start()
+        except (OSError, ValueError, AssertionError):
+            return
+        send.close()
+        self._proc, self._conn = proc, recv
+
+    def result(self):
+        import time
+
+        if self._proc is None:
+            t = time.perf_counter()
+            try:
+                return self._job()
+            finally:
+                self.seconds = time.perf_counter() - t
+        try:
+            ok, value, self.seconds = self._conn.recv()
+        except (EOFError, OSError):
+            ok, value = False, "the background process died"
+        finally:
+            self._conn.close()
+            self._proc.join()
+        if not ok:
+            raise RuntimeError(value)
+        return value
+
+    def cancel(self) -> None:
+        """End the child if its answer was not fetched (e.g. the run failed meanwhile)."""
+        if self._proc is not None and self._conn is not None and not self._conn.closed:
+            self._conn.close()
+            self._proc.terminate()
+            self._proc.join()

@@ -62,3 +62,87 @@ class Progress:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+# ----------------------------------------------------------------------------- stage timings
+
+
+class Timings:
+    """Wall seconds per named stage, each exclusive of the stages nested in it (issue 15: the
+    benchmarks print where the time goes from the tool's own record, not from guesses).
+
+    ``with timings.stage("bounds"): ...``; a stage entered twice adds up. ``to_dict()`` gives
+    ``{"stages": {name: s}, "wall": s, "cpu": s}`` (cpu: user + sys of this process and of its
+    waited-for children, which is how the forked workers count).
+    """
+
+    def __init__(self, t0: float | None = None):
+        import os
+
+        self.t0 = time.perf_counter() if t0 is None else t0
+        self._cpu0 = sum(os.times()[:4])
+        self.seconds: dict[str, float] = {}
+        self.notes: dict[str, float] = {}
+        self._inner: list[float] = []
+
+    def add(self, name: str, seconds: float) -> None:
+        self.seconds[name] = self.seconds.get(name, 0.0) + seconds
+
+    def stage(self, name: str):
+        from contextlib import contextmanager
+
+        @contextmanager
+        def _stage():
+            t = time.perf_counter()
+            self._inner.append(0.0)
+            try:
+                yield
+            finally:
+                dt = time.perf_counter() - t
+                inner = self._inner.pop()
+                self.add(name, dt - inner)
+                if self._inner:
+                    self._inner[-1] += dt
+
+        return _stage()
+
+    def to_dict(self) -> dict:
+        import os
+
+        return {
+            "stages": {k: round(v, 4) for k, v in self.seconds.items()},
+            "wall": round(time.perf_counter() - self.t0, 4),
+            "cpu": round(sum(os.times()[:4]) - self._cpu0, 4),
+            **({"notes": {k: round(v, 4) for k, v in self.notes.items()}} if self.notes else {}),
+        }
+
+
+#: The record the running command writes to (None: nothing is recorded).
+ACTIVE: Timings | None = None
+
+
+def stage(name: str):
+    """``with stage("sdp"): ...`` adds to the active :class:`Timings`, if any (else a no-op)."""
+    from contextlib import nullcontext
+
+    return nullcontext() if ACTIVE is None else ACTIVE.stage(name)
+
+
+def recording(t0: float | None = None):
+    """``with recording() as t: ...``: the active record for the block (an enclosing one is
+    reused, so a command that started its record early keeps it); None again afterwards."""
+    from contextlib import contextmanager
+
+    @contextmanager
+    def _rec():
+        global ACTIVE
+        if ACTIVE is not None:
+            yield ACTIVE
+            return
+        ACTIVE = Timings(t0)
+        try:
+            yield ACTIVE
+        finally:
+            ACTIVE = None
+
+    return _rec()

@@ -10,20 +10,25 @@ with the global ``--debug``); Ctrl-C is one line and exit status 130.
 
 from __future__ import annotations
 
-import argparse
-import importlib
-import math
-import os
-import pkgutil
-import sys
-import traceback
-import warnings
-from collections.abc import Callable, Sequence
-from pathlib import Path
+import time
 
-from fpc_verify import __version__
-from fpc_verify.errors import InputError
-from fpc_verify.limits import check_count, clip, exceeded, limit
+#: When the command line started (the ``imports`` stage of ``certify-gains --json``'s timings)
+T0 = time.perf_counter()
+
+import argparse  # noqa: E402
+import importlib  # noqa: E402
+import math  # noqa: E402
+import os  # noqa: E402
+import pkgutil  # noqa: E402
+import sys  # noqa: E402
+import traceback  # noqa: E402
+import warnings  # noqa: E402
+from collections.abc import Callable, Sequence  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from fpc_verify import __version__  # noqa: E402
+from fpc_verify.errors import InputError  # noqa: E402
+from fpc_verify.limits import check_count, clip, exceeded, limit  # noqa: E402
 
 
 def _command_modules(argv: Sequence[str] = ()):

@@ -74,8 +74,10 @@ def compute(args: argparse.Namespace):
             "command line", "--samples", f"must be a positive integer, got {args.samples}"
         )
     import fpc_verify
+    from fpc_verify.progress import stage
 
-    scenario = fpc_verify.load_scenario(args.scenario, args.set, args.workspace)
+    with stage("model"):
+        scenario = fpc_verify.load_scenario(args.scenario, args.set, args.workspace)
     cert = fpc_verify.certify(
         scenario,
         args.samples,
@@ -88,7 +90,20 @@ def compute(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    scenario, cert = compute(args)
+    import time
+
+    from fpc_verify.cli import T0
+    from fpc_verify.progress import recording, stage
+
+    with recording(T0) as timings:
+        timings.add("imports", time.perf_counter() - T0)  # interpreter start not included
+        scenario, cert = compute(args)
+        with stage("output"):
+            rc = _output(args, scenario, cert)
+    return rc
+
+
+def _output(args: argparse.Namespace, scenario, cert) -> int:
     if args.report:
         write_report(
             args.report, scenario, certificate=cert, argv=command_line("certify-gains", args)
@@ -101,7 +116,13 @@ def run(args: argparse.Namespace) -> int:
                 "command line", "--out", f"cannot write {args.out}: {exc.strerror}"
             ) from None
     if args.json:
-        print(json.dumps(jsonable(cert.to_dict()), indent=1, allow_nan=False))
+        from fpc_verify.progress import ACTIVE
+
+        d = jsonable(cert.to_dict())
+        json.dumps(d, indent=1, allow_nan=False)  # the cost of the output, in its stage
+        if ACTIVE is not None:  # wall seconds per stage (issue 15), beside the certificate
+            d["timings"] = ACTIVE.to_dict()
+        print(json.dumps(d, indent=1, allow_nan=False))
     else:
         print(render(cert, repairs_searched=not args.no_repairs))
         if args.out:

@@ -43,6 +43,9 @@ def models(robot: Robot) -> tuple[NumericModel, ArbModel]:
 
 _NUMERIC: dict[int, tuple[Robot, NumericModel]] = {}
 
+#: Constants ``only=`` cannot ask for (the velocity ones and det J come with the full set).
+_NOT_ALONE = ("detJ_min", "k_c", "k_c34")
+
 
 def check_box(robot: Robot, box) -> list[tuple[float, float]]:
     src = robot.source or "workspace"
@@ -119,6 +122,7 @@ def workspace_constants(
     sos: bool = True,
     cache: bool = False,
     workers: int | None = None,
+    only: tuple[str, ...] | None = None,
 ) -> dict[str, Bound]:
     """The constants of Properties 2-6 over the joint box ``box`` (radians, one (lo, hi) each).
 
@@ -155,7 +159,13 @@ def workspace_constants(
 
     ``cache``: reuse the constants of an earlier run on the same robot, box and settings from
     the disk cache (:mod:`fpc_verify.cache`) once the kernel re-checks every witness (a failed
-    re-check recomputes them); a sound result is stored there. Not with ``time_budget``.
+    re-check recomputes them); a sound result is stored there (with ``time_budget`` too: only
+    a result whose every bound is proved is stored, and a proved bound does not depend on the
+    budget).
+
+    ``only``: just these position constants (``B_gi``, ``B_Ji``, ``mu_m``, ``mu_M``, ``f_m``,
+    ``f_M``; det J is still checked for singularities by sampling), e.g. the B_g, B_J that u_M
+    (41) rests on for a repair's box; the result holds exactly these names.
 
     Raises
     ------
@@ -165,10 +175,17 @@ def workspace_constants(
     """
     box = check_box(robot, box)
     report = progress or (lambda f, m: None)
-    if cache and sound and time_budget is None:
+    if only is not None:
+        only = tuple(only)
+        bad = [k for k in only if k not in constant_names(robot.n) or k in _NOT_ALONE]
+        if bad or not only:
+            raise ValueError(f"only: not position constants of this robot: {bad or only}")
+    if cache and sound:
         from fpc_verify.cache import cached_constants
 
         settings = {"samples": int(samples), "exact_velocity": exact_velocity, "sos": bool(sos)}
+        if only is not None:
+            settings["only"] = list(only)
         out, how = cached_constants(
             robot,
             box,
@@ -178,10 +195,13 @@ def workspace_constants(
                 samples,
                 True,
                 progress,
+                time_budget=time_budget,
                 exact_velocity=exact_velocity,
                 sos=sos,
                 workers=workers,
+                only=only,
             ),
+            names=only,
             **settings,
         )
         report(1.0, f"constants: cache {how}")
@@ -191,7 +211,12 @@ def workspace_constants(
     report(0.0, "sampling det J")
     sign, det_scale = singularity_check(nm, am, robot, box, samples)
     deadline = None if time_budget is None else time.monotonic() + time_budget
-    names = constant_names(n)
+    congruence = ("mu_m", "mu_M", "f_m", "f_M")
+    need_det = only is None or any(k in only for k in congruence)
+    if only is None:
+        names = constant_names(n)
+    else:  # det J is proved only for the congruence behind mu / f
+        names = (["detJ_min"] if need_det else []) + list(only)
     ests: dict[str, Estimate] = {}
     for i, name in enumerate(names):
         report(0.3 * i / len(names) if sound else i / len(names), f"sampling {name}")
@@ -201,32 +226,32 @@ def workspace_constants(
         for name in names:
             out[name] = _bound(am, name, ests[name], None, box, sound=False)
         report(1.0, "sampled estimates done")
-        return out
-    report(0.3, "proving det J bounded away from 0")
-    det = prove_claim(nm, am, "detJ_min", box, ests["detJ_min"], sign, deadline)
-    if not det.proved and det.estimate.value <= 1e-9 * det_scale:
-        # The refinement behind the failed proof walked to det J ~ 0 (a zero without a sign
-        # change, which sampling alone misses).
-        where = ", ".join(f"{x:.4g}" for x in np.degrees(det.estimate.q))
-        raise InputError(
-            robot.source or "workspace",
-            "workspace",
-            f"the box contains a singular configuration: |det J| = {det.estimate.value:.3g} "
-            f"at q = [{where}] deg; the task-space model (3) needs det J != 0: shrink the "
-            "workspace box",
-        )
-    out["detJ_min"] = _bound(am, "detJ_min", det.estimate, det, box)
+        return out if only is None else {k: out[k] for k in only}
+    det = None
+    if need_det:
+        report(0.3, "proving det J bounded away from 0")
+        det = prove_claim(nm, am, "detJ_min", box, ests["detJ_min"], sign, deadline)
+        if not det.proved and det.estimate.value <= 1e-9 * det_scale:
+            # The refinement behind the failed proof walked to det J ~ 0 (a zero without a
+            # sign change, which sampling alone misses).
+            where = ", ".join(f"{x:.4g}" for x in np.degrees(det.estimate.q))
+            raise InputError(
+                robot.source or "workspace",
+                "workspace",
+                f"the box contains a singular configuration: |det J| = "
+                f"{det.estimate.value:.3g} at q = [{where}] deg; the task-space model (3) needs "
+                "det J != 0: shrink the workspace box",
+            )
+        out["detJ_min"] = _bound(am, "detJ_min", det.estimate, det, box)
     position = (
-        ["mu_m", "mu_M", "f_m", "f_M"]
-        + [f"B_g{i + 1}" for i in range(n)]
-        + [f"B_J{i + 1}" for i in range(n)]
+        list(congruence) + [f"B_g{i + 1}" for i in range(n)] + [f"B_J{i + 1}" for i in range(n)]
     )
 
     def position_claim(name: str) -> ClaimResult:
         res = _zero_bound(am, name, ests[name])
         if res is None:
             res = prove_claim(nm, am, name, box, ests[name], sign, deadline)
-        if name in ("mu_m", "mu_M", "f_m", "f_M") and res.proved:
+        if name in congruence and res.proved:
             if det.proved:
                 res.witness["requires"] = det.witness
                 if sos:
@@ -241,6 +266,14 @@ def workspace_constants(
                     "H_x >= mu I <=> H - mu J^T J >= 0 needs it",
                 )
         return res
+
+    if only is not None:
+        position = [k for k in position if k in only]
+        done = run_jobs({k: (lambda k=k: position_claim(k)) for k in position}, workers)
+        for name in position:
+            out[name] = _bound(am, name, done[name].estimate, done[name], box)
+        report(1.0, "constants done")
+        return {name: out[name] for name in only}
 
     # k_F is the costliest claim for n >= 3: its bisection is split over the workers; the
     # position claims (with their SOS searches) then run side by side.

@@ -221,18 +221,21 @@ def propose(
     limit: int = 8,
     end_to_end: bool = True,
     time_budget: float = 50.0,
+    cache: bool = False,
 ) -> list[Repair]:
     """Proposals that certify: Proposition 1 and (41) ("overall"), or (41) alone when
     Proposition 1 is not applicable; then, for a plane or a spring, the end-to-end repairs of
     :func:`fpc_verify.search.repairs_e2e.propose_end_to_end` (target ``"end-to-end 1''"`` or
-    ``"end-to-end 1'"``), each re-certified end-to-end, within ``time_budget`` seconds."""
+    ``"end-to-end 1'"``), each re-certified end-to-end, within ``time_budget`` seconds.
+    ``cache``: the end-to-end repairs may take the constants on their boxes from the disk cache
+    (re-checked by the kernel, :mod:`fpc_verify.cache`)."""
     if cert.verdict == CERTIFIED:
         return []
     out = _propose_prop1(scenario, cert, bounds, image, force_range, limit)
     if end_to_end:
         from fpc_verify.search.repairs_e2e import propose_end_to_end
 
-        out += propose_end_to_end(scenario, cert, bounds, time_budget=time_budget)
+        out += propose_end_to_end(scenario, cert, bounds, time_budget=time_budget, cache=cache)
     return out
 
 

@@ -218,20 +218,26 @@ def sound_u_M(trial, bounds) -> float | None:
     return None if u is None else float(lo_float(u))
 
 
-def recertify(sc, overrides: list[str], frame: str, cache: dict, deadline: float) -> Checked:
+def recertify(
+    sc, overrides: list[str], frame: str, cache: dict, deadline: float, disk: bool = False
+) -> Checked:
     """Re-read ``sc`` with ``overrides``; on a changed box prove the workspace constants again;
     the sound u_M lower bound from them; then the end-to-end check, which must be ``cited`` with
     every check ``proved``. For a spring scenario Proposition 1 and (41) are re-run as well (for
     the repair's prop1 / sec4 fields); for a plane Proposition 1 stays not applicable (K_e has
-    rank one whatever the gains) and (41) is the end-to-end check's."""
+    rank one whatever the gains) and (41) is the end-to-end check's, so only B_g, B_J are
+    proved on the new box. ``disk``: reuse constants from the disk cache once the kernel
+    re-checks them (:mod:`fpc_verify.cache`)."""
     from fpc_verify.certify import NOT_APPLICABLE, certify
     from fpc_verify.paper.end_to_end import evaluate
 
-    trial = reload(sc, overrides)
+    trial = same_robot(reload(sc, overrides), sc)
+    plane = trial.environment.kind == "plane"
     key = tuple(map(tuple, trial.workspace))
     if key not in cache:
         from fpc_verify.search import workspace_constants
 
+        n = trial.robot.n
         # SOS only tightens mu_m, mu_M, f_m, f_M; u_M rests on B_g, B_J alone
         cache[key] = workspace_constants(
             trial.robot,
@@ -239,6 +245,8 @@ def recertify(sc, overrides: list[str], frame: str, cache: dict, deadline: float
             sound=True,
             time_budget=max(1.0, deadline - time.monotonic()),
             sos=False,
+            cache=disk,
+            only=tuple(f"{b}{i + 1}" for b in ("B_g", "B_J") for i in range(n)) if plane else None,
         )
     bounds = cache[key]
     u = sound_u_M(trial, bounds)
@@ -246,7 +254,7 @@ def recertify(sc, overrides: list[str], frame: str, cache: dict, deadline: float
         return Checked(False, trial, None, None, u)
     res = evaluate(trial, frame, u, obstruction_starts=2)
     ok = res.status == CITED and all(v == PROVED for v in res.checks.values())
-    if trial.environment.kind == "plane":
+    if plane:
         verdicts = (
             NOT_APPLICABLE,
             "certified" if res.checks.get("(41)") == PROVED else "not certified",
@@ -255,6 +263,16 @@ def recertify(sc, overrides: list[str], frame: str, cache: dict, deadline: float
         rc = certify(trial, bounds, sound=True)
         verdicts = (rc.prop1, rc.sec4)
     return Checked(ok, trial, verdicts, res, u)
+
+
+def same_robot(trial, sc):
+    """``trial`` with ``sc``'s robot object when the two models are the same (the overrides of
+    a repair never touch the robot file), so the compiled evaluators are reused, not rebuilt."""
+    from fpc_verify.cache import robot_hash
+
+    if trial.robot is sc.robot or robot_hash(trial.robot) != robot_hash(sc.robot):
+        return trial
+    return replace(trial, robot=sc.robot)
 
 
 def _already_holds(sc, cert, frame: str, bounds) -> bool:
@@ -267,12 +285,15 @@ def _already_holds(sc, cert, frame: str, bounds) -> bool:
     return recertify(sc, [], frame, cache, time.monotonic() + 60).ok
 
 
-def propose_end_to_end(scenario, cert, bounds, limit: int = 3, time_budget: float = 50.0):
+def propose_end_to_end(
+    scenario, cert, bounds, limit: int = 3, time_budget: float = 50.0, cache: bool = False
+):
     """Repairs after which the end-to-end statement (1'' or 1') is certified, each re-certified.
 
     Returns a list of :class:`fpc_verify.search.repairs.Repair` (target ``"end-to-end 1''"`` or
     ``"end-to-end 1'"``), smallest gain change first; at most ``limit``; the search stops after
-    ``time_budget`` seconds (what was re-certified by then is returned).
+    ``time_budget`` seconds (what was re-certified by then is returned). ``cache``: the
+    constants on a repair's box may come from the disk cache, re-checked by the kernel.
     """
     from fpc_verify.search.repairs import Repair
 
@@ -288,7 +309,7 @@ def propose_end_to_end(scenario, cert, bounds, limit: int = 3, time_budget: floa
         base = replace(scenario, frame="wall")
         pre, pre_title = ['controller.frame="wall"'], ["wall frame instead of the world frame"]
     nonsingular = Nonsingular(scenario.robot)
-    out, seen = [], set()
+    out, seen, disk = [], set(), cache
     cache = {tuple(map(tuple, scenario.workspace)): bounds}
     for knobs, title, ch in gain_candidates(base, u):
         if len(out) >= limit or time.monotonic() > deadline:
@@ -305,7 +326,7 @@ def propose_end_to_end(scenario, cert, bounds, limit: int = 3, time_budget: floa
                 break
             seen.add(tuple(ovr))
             try:
-                chk = recertify(scenario, ovr, frame, cache, deadline)
+                chk = recertify(scenario, ovr, frame, cache, deadline, disk=disk)
             except (InputError, RuntimeError, ValueError):
                 chk = None  # e.g. rounding made L >= M: not a valid proposal
                 break

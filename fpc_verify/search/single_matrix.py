@@ -124,6 +124,14 @@ def _best_alpha(f: dict, eps: float) -> float | None:
 
 
 def solve(c: dict, c_attained: dict | None = None, given: dict | None = None) -> SdpResult:
+    """Largest eps (and a good alpha) for which the single-matrix bounds are proved (timed)."""
+    from fpc_verify.progress import stage
+
+    with stage("sdp"):
+        return _solve(c, c_attained, given)
+
+
+def _solve(c: dict, c_attained: dict | None = None, given: dict | None = None) -> SdpResult:
     """Largest eps (and a good alpha) for which the single-matrix bounds are proved.
 
     ``c`` holds the sound worst-case ends (balls); ``c_attained`` the attained ends (sampled
