@@ -270,7 +270,19 @@ _RESULTS: dict[tuple, tuple[list[StepResult], list[str]]] = {}
 
 #: Rough seconds of each proof module (measured on the 2-core machine; 1 if absent): jobs
 #: are handed to the workers costliest first, so the two processes finish close together.
-COST = {"property7": 17.0, "proposition1_vdot": 14.0, "proposition1": 9.0, "section4": 2.0}
+#: Rough seconds per proof module (the order of the jobs: costliest first; measured, idle)
+COST = {
+    "property7": 3.7,
+    "proposition1_vdot": 3.6,
+    "proposition1": 1.1,
+    "section4": 0.85,
+    "single_matrix": 0.4,
+    "proposition1_wall": 0.3,
+    "proposition1_prime": 0.3,
+    "appendix_b": 0.15,
+    "epsilon": 0.05,
+    "section5": 0.01,
+}
 
 
 def _module_jobs(mods) -> dict:
@@ -511,17 +523,20 @@ def check_jobs(robots: Iterable = (), scenarios: Iterable = (), modules: Sequenc
     key = tuple((m.__name__, id(m)) for m in mods)
     robots, scenarios = list(robots), list(scenarios)
     jobs = {} if key in _RESULTS else _module_jobs(mods)
-    cost = {name: COST.get(name.rsplit(".", 1)[-1], 1.0) for name in jobs}
+    cost = {name: COST.get(name.rsplit(".", 1)[-1], 0.5) for name in jobs}
+    # A scenario whose robot is one of ``robots`` (the same model) gets only the checks that
+    # depend on its box; the identities are taken from that robot's global run.
+    same = _same_robots(robots, scenarios)
     # Scenario and robot checks are independent of the steps and of each other.
     for i, sc in enumerate(scenarios):
-        jobs[f"scenario {i}"] = lambda sc=sc: (
-            check_robot(sc.robot, sc.workspace),
+        jobs[f"scenario {i}"] = lambda sc=sc, only=i in same: (
+            check_robot(sc.robot, sc.workspace, workspace_only=only),
             check_scenario(sc),
         )
-        cost[f"scenario {i}"] = 12.0 if sc.robot.n > 2 else 5.0
+        cost[f"scenario {i}"] = (1.0 if i in same else 9.0) if sc.robot.n > 2 else 0.5
     for i, r in enumerate(robots):
         jobs[f"robot {i}"] = lambda r=r: check_robot(r)
-        cost[f"robot {i}"] = 7.0 if r.n > 2 else 1.5
+        cost[f"robot {i}"] = 8.0 if r.n > 2 else 0.3
 
     def assemble(done: dict) -> ProofReport:
         if key not in _RESULTS:
@@ -532,11 +547,42 @@ def check_jobs(robots: Iterable = (), scenarios: Iterable = (), modules: Sequenc
             report.robot_checks[r.source] = done[f"robot {i}"]
         for i, sc in enumerate(scenarios):
             rc, ac = done[f"scenario {i}"]
+            if i in same:
+                rc = _merge_checks(done[f"robot {same[i]}"], rc, sc)
             report.robot_checks[f"{sc.robot.source} on {sc.source}"] = rc
             report.assumption_checks.extend(ac)
         return report
 
     return jobs, cost, assemble
+
+
+def _same_robots(robots: list, scenarios: list) -> dict[int, int]:
+    """scenario index -> index of a robot with the same model (:func:`fpc_verify.cache.
+    robot_hash`: the file's bytes and the loaded expressions)."""
+    from fpc_verify.cache import robot_hash
+
+    by = {}
+    for j, r in enumerate(robots):
+        by.setdefault(robot_hash(r), j)
+    out = {}
+    for i, sc in enumerate(scenarios):
+        j = by.get(robot_hash(sc.robot))
+        if j is not None:
+            out[i] = j
+    return out
+
+
+def _merge_checks(global_checks: list, box_checks: list, sc) -> list:
+    """The robot's global checks with the box-dependent ones replaced by the scenario's (the
+    identities do not depend on the box: same status and evidence; 0 s, as none ran here)."""
+    from dataclasses import replace
+
+    from fpc_verify.paper.robot_checks import check_robot
+
+    by = {c.id: c for c in box_checks}
+    if not set(by) <= {c.id for c in global_checks}:  # not the expected shape: check it all
+        return check_robot(sc.robot, sc.workspace)
+    return [by.get(c.id, replace(c, seconds=0.0)) for c in global_checks]
 
 
 def _store(key, mods, done: dict) -> None:

@@ -217,9 +217,14 @@ def _box_text(workspace) -> str:
 
 
 def check_robot(
-    robot: Robot, workspace: Sequence[tuple[float, float]] | None = None
+    robot: Robot,
+    workspace: Sequence[tuple[float, float]] | None = None,
+    workspace_only: bool = False,
 ) -> list[RobotCheck]:
-    """All robot-specific checks of one robot, on a workspace box (radians) or globally."""
+    """All robot-specific checks of one robot, on a workspace box (radians) or globally.
+
+    ``workspace_only``: just the checks whose answer depends on the box (H.pd, detJ.nonzero);
+    the identities are the same as in the robot's global run (``check-proofs`` reuses those)."""
     out: list[RobotCheck] = []
     name = robot.source
     vals = robot.values
@@ -243,11 +248,14 @@ def check_robot(
     qd = list(robot.qd)
 
     t0 = time.perf_counter()
-    st, ev = _identity_both(robot.H - robot.H.T, vals, "H - H^T")
-    add("H.symmetric", "H(q) = H(q)^T", t0, st, ev)
+    if not workspace_only:
+        st, ev = _identity_both(robot.H - robot.H.T, vals, "H - H^T")
+        add("H.symmetric", "H(q) = H(q)^T", t0, st, ev)
 
     t0 = time.perf_counter()
     add("H.pd", f"H(q) positive definite on {where}", t0, *_guarded(_check_pd, robot, workspace))
+    if workspace_only:
+        return out + _workspace_task_checks(robot, jm, where, workspace)
 
     t0 = time.perf_counter()
     Hd = jm.Hdot
@@ -328,6 +336,21 @@ def check_robot(
             "Property7.task", "Property 7 in task space (Hdot_x = C_x + C_x^T)", t0, ERROR, str(exc)
         )
     return out
+
+
+def _workspace_task_checks(robot: Robot, jm, where: str, workspace) -> list[RobotCheck]:
+    """detJ.nonzero as :func:`check_robot` adds it (nothing where it adds no such check)."""
+    if robot.m != robot.n:
+        return []
+    try:
+        tm = TaskModel(jm)
+    except InputError:
+        return []
+    t0 = time.perf_counter()
+    st, ev = _guarded(_check_det, robot, tm, workspace)
+    statement = f"det J(q) != 0 on {where} (the task-space model (3) exists)"
+    secs = time.perf_counter() - t0
+    return [RobotCheck("detJ.nonzero", robot.source, statement, st, ev, True, "", secs)]
 
 
 def _check_pd(robot: Robot, workspace):

@@ -311,11 +311,16 @@ def propose_end_to_end(
     nonsingular = Nonsingular(scenario.robot)
     out, seen, disk = [], set(), cache
     cache = {tuple(map(tuple, scenario.workspace)): bounds}
-    for knobs, title, ch in gain_candidates(base, u):
+    cands = gain_candidates(base, u)
+    trials = [
+        replace(base, gains=replace(base.gains, **{k: tuple(v) for k, v in ch.items()}))
+        for _, _, ch in cands
+    ]
+    boxes = GrownBoxes(trials, frame, base.workspace, nonsingular, deadline)
+    for k, (knobs, title, ch) in enumerate(cands):
         if len(out) >= limit or time.monotonic() > deadline:
             break
-        trial = replace(base, gains=replace(base.gains, **{k: tuple(v) for k, v in ch.items()}))
-        box = grow(trial, frame, base.workspace, nonsingular, deadline)
+        box = boxes[k]
         if box is None:
             continue
         changed_box = [tuple(b) for b in box] != [tuple(b) for b in base.workspace]
@@ -378,6 +383,32 @@ def propose_end_to_end(
             )
         )
     return out
+
+
+class GrownBoxes:
+    """``grow`` of each candidate, computed a few at a time side by side in forked processes
+    (:func:`fpc_verify.parallel.run_jobs`; each is a pure function of its candidate, so the
+    boxes equal a serial run's); at most ``workers - 1`` are computed beyond the last used."""
+
+    def __init__(self, trials, frame, workspace, nonsingular, deadline):
+        from fpc_verify.parallel import workers_for
+
+        self._args = (frame, workspace, nonsingular, deadline)
+        self._trials, self._done = trials, {}
+        self._w = workers_for(None)
+
+    def __getitem__(self, k: int):
+        if k not in self._done:
+            from fpc_verify.parallel import run_jobs
+
+            frame, workspace, nonsingular, deadline = self._args
+            chunk = range(k, min(k + self._w, len(self._trials)))
+            jobs = {
+                j: (lambda j=j: grow(self._trials[j], frame, workspace, nonsingular, deadline))
+                for j in chunk
+            }
+            self._done.update(run_jobs(jobs, self._w))
+        return self._done[k]
 
 
 def _size_of(g, ch):
