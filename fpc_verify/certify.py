@@ -90,6 +90,7 @@ def certify_scenario(
     sound: bool = True,
     repairs: bool = True,
     cache: bool = True,
+    proofs=None,
 ) -> Certificate:
     """The whole job of ``certify-gains``: workspace constants, then :func:`certify`, then repairs.
 
@@ -114,11 +115,15 @@ def certify_scenario(
         Search for the smallest changes that certify when the verdict is not ``certified``.
     cache
         Reuse kernel-re-checked workspace constants from the disk cache (:mod:`fpc_verify.cache`).
+    proofs
+        A :class:`fpc_verify.parallel.Background` computing this run's whole proof check (a
+        :class:`~fpc_verify.paper.proof.ProofReport`, e.g. the report's): the corrections are
+        confirmed from its steps instead of being checked once more (if it fails, they are).
     """
     from fpc_verify.progress import Progress, recording, stage
 
     with recording() as timings:
-        steps = _correction_steps()  # first: the child starts at once
+        steps = _correction_steps(proofs)  # first: the child starts at once
         try:
             with stage("imports"):
                 from fpc_verify.search import workspace_constants  # heavy: only for a real run
@@ -174,11 +179,14 @@ class _CorrectionSteps:
 
     _done: dict | None = None
 
-    def __init__(self):
+    def __init__(self, proofs=None):
         from fpc_verify.parallel import Background
 
         self.seconds = 0.0
-        self._bg = None if _CorrectionSteps._done is not None else Background(_step_results)
+        self._proofs = proofs
+        self._bg = None
+        if _CorrectionSteps._done is None and proofs is None:
+            self._bg = Background(_step_results)
 
     def __call__(self) -> dict:
         from types import SimpleNamespace
@@ -186,13 +194,19 @@ class _CorrectionSteps:
         from fpc_verify.kernel.status import ERROR
 
         raw = _CorrectionSteps._done
+        if raw is None and self._proofs is not None:
+            raw = _from_report(self._proofs)
+            if raw is None:  # the proof check failed: the steps are checked here
+                from fpc_verify.parallel import Background
+
+                self._bg = Background(_step_results)
         if raw is None:
             try:
                 raw = _CorrectionSteps._done = self._bg.result()
             except Exception as exc:  # noqa: BLE001 - an error, never a confirmation
                 ids = [i for _, r, c in _corrections.CORRECTION_TABLE for i in (*r, *c)]
                 raw = {i: (ERROR, f"{type(exc).__name__}: {exc}") for i in ids}
-            self.seconds = self._bg.seconds
+            self.seconds = self._bg.seconds if self._bg is not None else 0.0
         return {k: SimpleNamespace(status=st, evidence=ev) for k, (st, ev) in raw.items()}
 
     def cancel(self) -> None:
@@ -204,8 +218,22 @@ def _step_results() -> dict:
     return _corrections._correction_results()
 
 
-def _correction_steps() -> _CorrectionSteps:
-    return _CorrectionSteps()
+def _from_report(proofs) -> dict | None:
+    """The correction steps' ``{id: (status, evidence)}`` from a whole proof check of this run
+    (None if it failed or lacks one of them)."""
+    try:
+        report = proofs.result()
+        by = report.by_id()
+    except Exception:  # noqa: BLE001 - then the steps are checked on their own
+        return None
+    ids = [i for _, r, c in _corrections.CORRECTION_TABLE for i in (*r, *c)]
+    if not all(i in by for i in ids):
+        return None
+    return {i: (by[i].status, by[i].evidence) for i in ids}
+
+
+def _correction_steps(proofs=None) -> _CorrectionSteps:
+    return _CorrectionSteps(proofs)
 
 
 from fpc_verify._callable import callable_module  # noqa: E402 - the module is also the API call

@@ -88,7 +88,8 @@ class Background:
     Unlike a ``ProcessPoolExecutor`` it starts no thread here, so :func:`run_jobs` can still
     fork its workers meanwhile. :meth:`result` waits for the answer (raising ``RuntimeError``
     with the child's message if the job raised or the child died). Inside a daemon or a
-    threaded process, or where fork is unavailable, the job runs in :meth:`result`, here.
+    threaded process, where fork is unavailable, or with ``FPC_VERIFY_WORKERS=1``, the job runs
+    in :meth:`result`, here.
     """
 
     def __init__(self, job: Callable[[], object]):
@@ -99,8 +100,8 @@ class Background:
         #: wall seconds the job took (in the child, or here)
         self.seconds = 0.0
         safe = threading.active_count() == 1 and not mp.current_process().daemon
-        if not safe or "fork" not in mp.get_all_start_methods():
-            return
+        if not safe or "fork" not in mp.get_all_start_methods() or workers_for(None) < 2:
+            return  # FPC_VERIFY_WORKERS=1: one process, the job runs in result()
         try:
             ctx = mp.get_context("fork")
             recv, send = ctx.Pipe(duplex=False)
@@ -111,13 +112,29 @@ class Background:
         send.close()
         self._proc, self._conn = proc, recv
 
+    @property
+    def forked(self) -> bool:
+        """Whether the job runs in a child (else :meth:`result` runs it here)."""
+        return self._proc is not None
+
     def result(self):
+        """The job's answer (computed once; later calls give the same answer or error)."""
+        if not hasattr(self, "_answer"):
+            self._answer = self._fetch()
+        ok, value = self._answer
+        if not ok:
+            raise RuntimeError(value)
+        return value
+
+    def _fetch(self) -> tuple[bool, object]:
         import time
 
         if self._proc is None:
             t = time.perf_counter()
             try:
-                return self._job()
+                return True, self._job()
+            except Exception as exc:  # noqa: BLE001 - kept, raised by result() as in a child
+                return False, f"{type(exc).__name__}: {exc}"
             finally:
                 self.seconds = time.perf_counter() - t
         try:
@@ -127,9 +144,7 @@ class Background:
         finally:
             self._conn.close()
             self._proc.join()
-        if not ok:
-            raise RuntimeError(value)
-        return value
+        return ok, value
 
     def cancel(self) -> None:
         """End the child if its answer was not fetched (e.g. the run failed meanwhile)."""

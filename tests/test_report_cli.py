@@ -44,6 +44,7 @@ def fake_results(monkeypatch):
         calls.append(("simulation", None))
         return simulation_results(scenario)
 
+    monkeypatch.setenv("FPC_VERIFY_WORKERS", "1")  # the plain order (no proof check forked)
     monkeypatch.setattr(compute, "run_certificate", cert)
     monkeypatch.setattr(compute, "run_proofs", proofs)
     monkeypatch.setattr(compute, "run_simulations", sims)

@@ -20,13 +20,16 @@ def _missing(what: str, api: str, exc: Exception) -> Unavailable:
     return Unavailable(what, f"{api} is not available in this build ({type(exc).__name__}: {exc})")
 
 
-def run_certificate(scenario, samples: int | None = None, progress: bool = False):
-    """``fpc_verify.certify.certify_scenario`` (issue 5), or Unavailable."""
+def run_certificate(scenario, samples: int | None = None, progress: bool = False, proofs=None):
+    """``fpc_verify.certify.certify_scenario`` (issue 5), or Unavailable. ``proofs``: the
+    proof check of this run computing beside it (its steps confirm the corrections)."""
     try:
         from fpc_verify.certify import certify_scenario
     except ImportError as exc:
         return _missing("certificate", "fpc_verify.certify.certify_scenario", exc)
-    return certify_scenario(scenario, samples=samples, progress=progress)
+    if proofs is None:
+        return certify_scenario(scenario, samples=samples, progress=progress)
+    return certify_scenario(scenario, samples=samples, progress=progress, proofs=proofs)
 
 
 def run_proofs(scenario):
@@ -66,9 +69,32 @@ def compute_all(
     says it was skipped).
     """
     tell = say or (lambda _msg: None)
+    pending = None
+    if certificate is None and proofs is None:
+        # The proof check runs in a forked process beside the certificate (the second core);
+        # the certificate's corrections are confirmed from its steps, not checked again.
+        from fpc_verify.parallel import Background
+
+        pending = Background(lambda: run_proofs(scenario))
+        if not pending.forked:  # one process: the plain order
+            pending = None
+        else:
+            tell("checking the proofs (beside the certificate) ...")
     if certificate is None:
         tell("certifying the gain set (sound bounds) ...")
-        certificate = run_certificate(scenario, samples=samples, progress=say is not None)
+        try:
+            certificate = run_certificate(
+                scenario, samples=samples, progress=say is not None, proofs=pending
+            )
+        except BaseException:
+            if pending is not None:
+                pending.cancel()
+            raise
+    if proofs is None and pending is not None:
+        try:
+            proofs = pending.result()
+        except RuntimeError:  # the child failed: check here, so that its error surfaces
+            proofs = None
     if proofs is None:
         tell("checking the proofs ...")
         proofs = run_proofs(scenario)
