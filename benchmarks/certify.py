@@ -1,6 +1,7 @@
 """Time of ``certify-gains`` (issue 15, point 2), each ratio against a baseline run beside it.
 
-Usage: ``python benchmarks/certify.py [--samples N] [--only NAME ...] [--no-repairs] [--all]``
+Usage: ``python benchmarks/certify.py [--samples N] [--only NAME ...] [--no-repairs] [--all]
+[--no-profile] [--top N]``
 
 Default: the command line itself, in fresh processes, on the SCARA experiment and the 3-DOF
 section 5 scenario (targets: 3 s and 10 s cold, 1 s for the SCARA with a warm cache):
@@ -9,6 +10,10 @@ section 5 scenario (targets: 3 s and 10 s cold, 1 s for the SCARA with a warm ca
 * two processes, cold cache (an empty ``FPC_VERIFY_CACHE``); ratio against the baseline;
 * two processes, warm cache (the constants of the previous run, re-checked by the kernel).
 
+Each run prints its wall and CPU seconds (CPU: user + sys, children included: compare these on
+a shared machine), its stage breakdown from ``--json``'s ``timings`` key, and each target as
+"met" or "NOT met (bounded by: <stages>)"; then the top cProfile entries of a warm run.
+
 ``--all`` adds the older in-process table for every scenario file in ``robots/``: sampled
 estimates only (baseline) vs sound bounds. Prints the machine's load average.
 """
@@ -16,8 +21,8 @@ estimates only (baseline) vs sound bounds. Prints the machine's load average.
 from __future__ import annotations
 
 import argparse
+import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -26,6 +31,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from fpc_verify.certify import CERTIFIED, certify  # noqa: E402
 from fpc_verify.model.scenario import load_scenario  # noqa: E402
@@ -72,28 +78,15 @@ CLI_TARGETS = {
 }
 
 
-def cli(name: str, workers: int, cache: Path, *extra: str) -> tuple[float, int]:
-    env = {
-        **os.environ,
-        "FPC_VERIFY_WORKERS": str(workers),
-        "FPC_VERIFY_CACHE": str(cache),
-        "PYTHONPATH": str(ROOT),
-    }
-    cmd = [sys.executable, "-m", "fpc_verify", "certify", f"robots/{name}", *extra]
-    t0 = time.perf_counter()
-    p = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
-    return time.perf_counter() - t0, p.returncode
-
-
 def command_line(args) -> int:
-    load = os.getloadavg()
-    print(f"cpus: {os.cpu_count()}, load average: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
-    print("certify-gains SCENARIO, fresh processes (cold = empty constants cache)")
-    print(
-        f"{'scenario':<34}{'1 proc cold':>12}{'2 proc cold':>12}{'ratio':>7}"
-        f"{'2 proc warm':>12}{'ratio':>7}  targets (cold / warm)"
-    )
-    extra = [] if not args.no_repairs else ["--no-repairs"]
+    """The command in fresh processes; per scenario the three runs, each run's stages (from
+    ``--json``'s ``timings``), the target lines and (unless ``--no-profile``) the top
+    cProfile entries of the warm run."""
+    from _timing import env_for, load_line, profile, run, stages_text, target_line
+
+    print(load_line())
+    print("certify-gains SCENARIO --json, fresh processes (cold = empty constants cache)")
+    extra = ["--json"] + ([] if not args.no_repairs else ["--no-repairs"])
     if args.samples != 20000:
         extra += ["--samples", str(args.samples)]
     worst = 0
@@ -102,19 +95,42 @@ def command_line(args) -> int:
             if args.only and not any(o in name for o in args.only):
                 continue
             cache = Path(tmp) / name
-            base, _ = cli(name, 1, cache, "--no-cache", *extra)
-            cold, _ = cli(name, 2, cache, *extra)
-            warm, rc = cli(name, 2, cache, *extra)
-            ok_cold = min(base, cold) < t_cold
-            ok_warm = t_warm is None or warm < t_warm
-            worst |= not (ok_cold and ok_warm)
-            goal = f"{t_cold:g} s {'ok' if ok_cold else 'MISSED'}"
+            cmd = ["certify", f"robots/{name}", *extra]
+            runs = {
+                "1 process, cold (--no-cache; baseline)": run(
+                    [*cmd, "--no-cache"], env_for(1, cache)
+                ),
+                "2 processes, cold": run(cmd, env_for(2, cache)),
+                "2 processes, warm": run(cmd, env_for(2, cache)),
+            }
+            base = next(iter(runs.values()))
+            print(f"\n{name}")
+            docs = {}
+            for label, r in runs.items():
+                try:
+                    docs[label] = json.loads(r.stdout)
+                except ValueError:
+                    docs[label] = {}
+                d = docs[label]
+                print(
+                    f"  {label:<40} {r.wall:6.2f} s wall, {r.cpu:6.2f} s cpu, "
+                    f"{base.wall / r.wall:5.2f}x the baseline; exit {r.rc} ({d.get('verdict')})"
+                )
+                print("\n".join(stages_text(d.get("timings"))))
+            labels = list(runs)
+            cold = min(runs[labels[0]], runs[labels[1]], key=lambda r: r.wall)
+            cold_doc = docs[labels[0] if cold is runs[labels[0]] else labels[1]]
+            lines = [target_line("cold", cold.wall, t_cold, cold_doc.get("timings"))]
+            ok = cold.wall < t_cold
             if t_warm is not None:
-                goal += f" / {t_warm:g} s {'ok' if ok_warm else 'MISSED'}"
-            print(
-                f"{name:<34}{base:>11.2f}s{cold:>11.2f}s{base / cold:>6.2f}x"
-                f"{warm:>11.2f}s{base / warm:>6.2f}x  {goal} (exit {rc})"
-            )
+                warm = runs[labels[2]]
+                lines.append(target_line("warm", warm.wall, t_warm, docs[labels[2]].get("timings")))
+                ok = ok and warm.wall < t_warm
+            worst |= not ok
+            print("\n".join(lines))
+            if not args.no_profile:
+                print("\n".join(profile(cmd, env_for(2, cache), top=args.top)))
+    print("\n" + load_line())
     return int(worst)
 
 
@@ -124,6 +140,8 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="*", default=[])
     ap.add_argument("--no-repairs", action="store_true")
     ap.add_argument("--all", action="store_true", help="also the in-process table (all files)")
+    ap.add_argument("--no-profile", action="store_true", help="skip the profiled (warm) run")
+    ap.add_argument("--top", type=int, default=12, help="cProfile entries shown (default 12)")
     args = ap.parse_args(argv)
     worst = command_line(args)
     if not args.all:

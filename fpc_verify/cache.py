@@ -193,3 +193,53 @@ def cached_constants(robot, box, compute, names=None, **settings):
 
         write("constants", key, {"constants": jsonable(dicts)})
     return bounds, how
+
+
+# ----------------------------------------------------------------------------- proposals
+#
+# Search output (a repair's grown box, a Lyapunov matrix P proposed by the SDP) is untrusted:
+# whatever is read here is checked again by the kernel in this run exactly as a freshly
+# computed proposal would be (the box by the end-to-end re-certification, P by the local
+# statement's check), so a stale or forged entry can cost a repair or a local verdict, never
+# make one. Keys hash the inputs of the search and every source file of the package.
+
+_PROPOSALS = [False]
+
+
+def proposals(enabled: bool = True):
+    """``with proposals(): ...``: the block may read and write cached search proposals."""
+    from contextlib import contextmanager
+
+    @contextmanager
+    def _on():
+        old = _PROPOSALS[0]
+        _PROPOSALS[0] = bool(enabled)
+        try:
+            yield
+        finally:
+            _PROPOSALS[0] = old
+
+    return _on()
+
+
+def proposals_enabled() -> bool:
+    return _PROPOSALS[0]
+
+
+def proposal_key(kind: str, *parts) -> str:
+    """sha256 of ``parts`` (their ``repr``: floats exactly), the kind and the source hash."""
+    text = json.dumps([FORMAT, kind, source_hash(), [repr(p) for p in parts]])
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def read_proposal(kind: str, key: str):
+    """The stored ``value`` or None (also when proposals are not enabled)."""
+    if not proposals_enabled():
+        return None
+    doc = read(kind, key)
+    return None if doc is None else doc.get("value")
+
+
+def write_proposal(kind: str, key: str, value) -> None:
+    if proposals_enabled():
+        write(kind, key, {"value": value})

@@ -114,15 +114,17 @@ def certify_scenario(
     repairs
         Search for the smallest changes that certify when the verdict is not ``certified``.
     cache
-        Reuse kernel-re-checked workspace constants from the disk cache (:mod:`fpc_verify.cache`).
+        Reuse kernel-re-checked workspace constants from the disk cache (:mod:`fpc_verify.cache`),
+        and the search's proposals (repair boxes, Lyapunov matrices; checked again as ever).
     proofs
         A :class:`fpc_verify.parallel.Background` computing this run's whole proof check (a
         :class:`~fpc_verify.paper.proof.ProofReport`, e.g. the report's): the corrections are
         confirmed from its steps instead of being checked once more (if it fails, they are).
     """
+    from fpc_verify import cache as _cache
     from fpc_verify.progress import Progress, recording, stage
 
-    with recording() as timings:
+    with recording() as timings, _cache.proposals(cache):
         steps = _correction_steps(proofs)  # first: the child starts at once
         try:
             with stage("imports"):

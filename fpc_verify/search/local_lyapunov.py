@@ -39,6 +39,18 @@ def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[lis
     fails, the Lyapunov equation M'^T P' + P' M' = -I proposes P'. Then P = T^-T P' T^-1.
     Floats are exact binary rationals: the kernel checks this very P (and a saved certificate
     stores it losslessly as JSON numbers)."""
+    from fpc_verify import cache
+
+    key = cache.proposal_key("lyapunov", [[float(x) for x in row] for row in M_mid], margin)
+    hit = cache.read_proposal("lyapunov", key)  # untrusted: the kernel checks P as ever
+    if isinstance(hit, dict) and "P" in hit:
+        return hit["P"]
+    P = _propose(M_mid, margin)
+    cache.write_proposal("lyapunov", key, {"P": P})
+    return P
+
+
+def _propose(M_mid, margin: float) -> list[list[float]] | None:
     from scipy.linalg import matrix_balance, solve_continuous_lyapunov
 
     M = np.asarray(M_mid, dtype=float)

@@ -126,17 +126,22 @@ def _cap(robot, i: int) -> tuple[float, float]:
 def grow(sc, frame: str, box, nonsingular, deadline: float):
     """Push the face where V(0) >= U - U* on the boundary outward (det J != 0 kept, proved by
     the kernel) until l*(W) > V(0); the box, or None (a face that cannot move, or out of time)."""
+    return grow_decided(sc, frame, box, nonsingular, deadline)[0]
+
+
+def grow_decided(sc, frame: str, box, nonsingular, deadline: float):
+    """:func:`grow`'s answer and whether it was decided (False: stopped by the deadline)."""
     box = [tuple(b) for b in box]
     robot = sc.robot
     st = Storage(sc, frame)
     for _ in range(MAX_GROWTH):
         if time.monotonic() > deadline:
-            return None
+            return None, False
         ok, face, _ = st.decide(box, margin=LEVEL_MARGIN)
         if ok:
-            return box
+            return box, True
         if ok is None and not face:
-            return None
+            return None, True
         i = int(face.split()[0][1:]) - 1
         side = 0 if "lower" in face else 1
         lo_cap, hi_cap = _cap(robot, i)
@@ -152,8 +157,8 @@ def grow(sc, frame: str, box, nonsingular, deadline: float):
                 box, moved = new, True
                 break
         if not moved:
-            return None
-    return None
+            return None, True
+    return None, True
 
 
 def box_overrides(sc, box) -> list[str]:

@@ -399,16 +399,41 @@ class GrownBoxes:
 
     def __getitem__(self, k: int):
         if k not in self._done:
+            from fpc_verify import cache
             from fpc_verify.parallel import run_jobs
+            from fpc_verify.search.repairs_box import grow_decided
 
             frame, workspace, nonsingular, deadline = self._args
-            chunk = range(k, min(k + self._w, len(self._trials)))
+            keys = {}
+            for j in range(k, min(k + self._w, len(self._trials))):
+                keys[j] = self._key(j)
+                hit = cache.read_proposal("grown-box", keys[j])
+                if isinstance(hit, dict) and "box" in hit:  # untrusted: re-certified anyway
+                    box = hit["box"]
+                    self._done[j] = None if box is None else [tuple(map(float, b)) for b in box]
             jobs = {
-                j: (lambda j=j: grow(self._trials[j], frame, workspace, nonsingular, deadline))
-                for j in chunk
+                j: (
+                    lambda j=j: grow_decided(
+                        self._trials[j], frame, workspace, nonsingular, deadline
+                    )
+                )
+                for j in keys
+                if j not in self._done
             }
-            self._done.update(run_jobs(jobs, self._w))
+            grown = run_jobs(jobs, self._w) if jobs else {}
+            for j, (box, decided) in grown.items():
+                self._done[j] = box
+                if decided:  # a box cut short by the deadline is not stored
+                    cache.write_proposal("grown-box", keys[j], {"box": box})
         return self._done[k]
+
+    def _key(self, j: int) -> str:
+        from fpc_verify import cache
+
+        t = self._trials[j]
+        frame, workspace, _, _ = self._args
+        parts = (t.gains, t.environment, t.targets, t.q0, t.frame, frame, workspace)
+        return cache.proposal_key("grown-box", cache.robot_hash(t.robot), *parts)
 
 
 def _size_of(g, ch):
