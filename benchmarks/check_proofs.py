@@ -120,10 +120,15 @@ def whole(workers: int) -> tuple[float, int, dict | None]:
         cmd += ["--robot", f"robots/{r}"]
     for s in SCENARIOS:
         cmd += ["--scenario", f"robots/{s}"]
+    import resource
+
     env = {**os.environ, "FPC_VERIFY_WORKERS": str(workers), "PYTHONPATH": str(ROOT)}
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, env=env)
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    CPU[workers] = r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
     try:
         doc = json.loads(p.stdout)
     except ValueError:
@@ -131,11 +136,46 @@ def whole(workers: int) -> tuple[float, int, dict | None]:
     return wall, p.returncode, doc
 
 
+#: CPU seconds (user + sys, children included) of the last run with that many processes
+CPU: dict[int, float] = {}
+
+
 def slowest(doc: dict, k: int = 5) -> list[tuple[float, str]]:
     rows = [(s["seconds"], f"step {s['id']} {s['equation']}") for s in doc["steps"]]
     for robot, checks in doc["robot_checks"].items():
         rows += [(c.get("seconds", 0.0), f"{c['id']} ({robot})") for c in checks]
     return sorted(rows, reverse=True)[:k]
+
+
+def parts_text(doc: dict) -> list[str]:
+    """The stages, the parts' seconds (each in its process) and the 2-process lower bound."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from _timing import stages_text
+
+    t = doc.get("timings") or {}
+    out = stages_text({**t, "notes": {}})
+    parts = {}
+    for k, v in (t.get("notes") or {}).items():
+        name = k.removeprefix("part ")
+        kind, _, i = name.partition(" ")
+        if kind == "robot" and i.isdigit():
+            name = f"robot {ROBOTS[int(i)]}"
+        elif kind == "scenario" and i.isdigit():
+            name = f"scenario {SCENARIOS[int(i)]}"
+        parts[name.removeprefix("fpc_verify.paper.proofs.")] = v
+    if parts:
+        rows = sorted(parts.items(), key=lambda kv: -kv[1])
+        out.append(
+            "    parts (s in their process, largest first): "
+            + ", ".join(f"{k} {v:.2f}" for k, v in rows)
+        )
+        total, big = sum(parts.values()), rows[0][1]
+        out.append(
+            f"    parts: {total:.1f} s in all; on 2 processes at least max(largest "
+            f"{big:.1f} s, half {total / 2:.1f} s) = {max(big, total / 2):.1f} s beside the "
+            f"imports and the model"
+        )
+    return out
 
 
 def main() -> None:
@@ -152,11 +192,24 @@ def main() -> None:
     print(f"  --scenario {' --scenario '.join(SCENARIOS)}   (cold: a fresh process each)")
     t1, rc1, doc1 = whole(1)
     t2, rc2, doc2 = whole(2)
-    print(f"  1 process (baseline): {t1:6.1f} s wall, exit {rc1}")
-    print(f"  2 processes:          {t2:6.1f} s wall, exit {rc2}; ratio {t1 / t2:.2f}x")
-    met = "met" if min(t1, t2) < 15 else "NOT met"
-    print(f"  target: under 15 s: {met} (best {min(t1, t2):.1f} s)")
+    print(f"  1 process (baseline): {t1:6.1f} s wall, {CPU[1]:6.1f} s cpu, exit {rc1}")
+    print(
+        f"  2 processes:          {t2:6.1f} s wall, {CPU[2]:6.1f} s cpu, exit {rc2}; "
+        f"ratio {t1 / t2:.2f}x"
+    )
     doc = doc2 or doc1
+    best = min(t1, t2)
+    if best < 15:
+        print(f"  target: under 15 s: met (best {best:.1f} s)")
+    else:
+        sys.path.insert(0, str(ROOT / "benchmarks"))
+        from _timing import bounded_by
+
+        why = bounded_by((doc or {}).get("timings"), 15.0, best)
+        print(f"  target: under 15 s: NOT met (best {best:.1f} s; bounded by: {why})")
+    if doc is not None:
+        print("  2 processes:")
+        print("\n".join(parts_text(doc)))
     if doc is not None:
         steps = sum(s["seconds"] for s in doc["steps"])
         print(f"  steps: {len(doc['steps'])}, {steps:.1f} s summed; five slowest (2 processes):")

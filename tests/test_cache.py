@@ -199,3 +199,32 @@ def test_sampled_value_outside_the_enclosure_is_rejected(store, scara, fresh):
     out, how, n = _run(scara)
     assert n == 1 and how.startswith("rejected: k_c")
     assert _dicts(out) == _dicts(fresh)
+
+
+def test_only_some_constants_are_cached_under_their_own_key(store, scara, fresh):
+    only = ("B_g1", "B_g2", "B_J1", "B_J2")
+    a = workspace_constants(scara, BOX, samples=SAMPLES, sos=False, cache=True, only=only)
+    assert list(a) == list(only)
+    for k in only:  # the same bounds as in the full set
+        assert a[k].to_dict() == fresh[k].to_dict()
+    b = workspace_constants(scara, BOX, samples=SAMPLES, sos=False, cache=True, only=only)
+    assert _dicts(a) == _dicts(b)
+    full = workspace_constants(scara, BOX, samples=SAMPLES, sos=False, cache=True)
+    assert sorted(full) == sorted(fresh)  # not the subset's entry
+    assert len(list(store.glob("constants-*.json"))) == 2
+    with pytest.raises(ValueError, match="only"):
+        workspace_constants(scara, BOX, samples=SAMPLES, only=("k_c",))
+
+
+def test_proposals_only_inside_the_block(store):
+    key = cache.proposal_key("grown-box", (1.0, 2.0), "x")
+    cache.write_proposal("grown-box", key, {"box": [[0, 1]]})  # not enabled: nothing stored
+    assert not list(store.glob("grown-box-*.json"))
+    with cache.proposals():
+        assert cache.read_proposal("grown-box", key) is None
+        cache.write_proposal("grown-box", key, {"box": [[0, 1]]})
+        assert cache.read_proposal("grown-box", key) == {"box": [[0, 1]]}
+        with cache.proposals(False):
+            assert cache.read_proposal("grown-box", key) is None
+    assert cache.read_proposal("grown-box", key) is None
+    assert key != cache.proposal_key("grown-box", (1.0, 2.0000000000000004), "x")

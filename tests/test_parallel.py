@@ -66,3 +66,71 @@ def test_an_input_error_in_a_worker_reaches_the_caller():
 
     with pytest.raises(InputError, match="f.toml: workspace: singular"):
         run_jobs({"a": bad, "b": lambda: 1}, 2)
+
+
+def test_background_runs_in_a_child_without_a_thread_here(monkeypatch):
+    import os
+    import threading
+
+    from fpc_verify.parallel import Background
+
+    monkeypatch.setenv("FPC_VERIFY_WORKERS", "2")
+    bg = Background(os.getpid)
+    assert bg.forked and threading.active_count() == 1  # run_jobs may still fork meanwhile
+    assert run_jobs({i: os.getpid for i in range(2)}, 2)  # side by side with the child
+    pid = bg.result()
+    assert pid != os.getpid() and bg.result() == pid  # memoised
+
+
+def test_background_error_and_one_process(monkeypatch):
+    import os
+
+    import pytest
+
+    from fpc_verify.parallel import Background
+
+    def bad():
+        raise ValueError("broken step")
+
+    monkeypatch.setenv("FPC_VERIFY_WORKERS", "2")
+    with pytest.raises(RuntimeError, match="ValueError: broken step"):
+        Background(bad).result()
+    monkeypatch.setenv("FPC_VERIFY_WORKERS", "1")
+    bg = Background(os.getpid)
+    assert not bg.forked and bg.result() == os.getpid()
+    with pytest.raises(RuntimeError, match="broken step"):
+        Background(bad).result()
+
+
+def test_background_cancel_ends_the_child(monkeypatch):
+    import time
+
+    from fpc_verify.parallel import Background
+
+    monkeypatch.setenv("FPC_VERIFY_WORKERS", "2")
+    bg = Background(lambda: time.sleep(30))
+    t = time.perf_counter()
+    bg.cancel()
+    assert time.perf_counter() - t < 10 and not bg._proc.is_alive()
+
+
+def test_timings_are_exclusive_per_stage():
+    import time
+
+    from fpc_verify import progress
+
+    with progress.recording() as t:
+        assert progress.ACTIVE is t
+        with progress.stage("outer"):
+            time.sleep(0.05)
+            with progress.stage("inner"):
+                time.sleep(0.1)
+        with progress.recording() as again:  # an enclosing record is reused
+            assert again is t
+    assert progress.ACTIVE is None
+    d = t.to_dict()
+    assert 0.09 < d["stages"]["inner"] < 0.5
+    assert 0.04 < d["stages"]["outer"] < d["stages"]["inner"]  # the inner 0.1 s not counted
+    assert d["wall"] >= sum(d["stages"].values())
+    with progress.stage("nothing active"):  # a no-op outside a record
+        pass

@@ -53,15 +53,29 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import time
+
     import fpc_verify
+    from fpc_verify.cli import T0
+    from fpc_verify.progress import Timings
 
-    report = fpc_verify.check_proofs(robots=args.robot, scenarios=args.scenario)
-    if args.markdown:
-        from fpc_verify.paper.proof_docs import write_documents
+    timings = Timings(T0)
+    timings.add("imports", time.perf_counter() - T0)
+    with timings.stage("model"):
+        robots = [fpc_verify.load_robot(r) for r in args.robot]
+        scenarios = [fpc_verify.load_scenario(s) for s in args.scenario]
+    with timings.stage("checks"):
+        report = fpc_verify.check_proofs(robots=robots, scenarios=scenarios)
+    with timings.stage("output"):
+        if args.markdown:
+            from fpc_verify.paper.proof_docs import write_documents
 
-        write_documents(report, args.markdown)
-    if args.json:
-        print(_json.dumps(report.to_dict(), indent=1))
+            write_documents(report, args.markdown)
+        d = report.to_dict() if args.json else None
+    if args.json:  # wall seconds per stage and per part (issue 15), beside the report
+        timings.notes.update({f"part {k}": v for k, v in report.job_seconds.items()})
+        d["timings"] = timings.to_dict()
+        print(_json.dumps(d, indent=1))
     else:
         print(render(report))
     return report.exit_code()

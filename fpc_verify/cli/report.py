@@ -59,15 +59,39 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "(at most 4 PDF pages)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress messages on stderr")
+    p.add_argument(
+        "--timings",
+        action="store_true",
+        help="print the wall seconds per stage (JSON, one line) on stderr at the end",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
+    import time
+
+    from fpc_verify.cli import T0
+    from fpc_verify.progress import recording
+
+    with recording(T0) as timings:
+        timings.add("imports", time.perf_counter() - T0)
+        rc = _run(args)
+    if getattr(args, "timings", False):
+        import json
+
+        sys.stderr.write("timings: " + json.dumps(timings.to_dict()) + "\n")
+    return rc
+
+
+def _run(args: argparse.Namespace) -> int:
+    from fpc_verify.progress import stage
+
     fmt = report_format(args.output, "--output")  # before any work: bad name, no pdflatex
     if args.samples is not None and args.samples < 1:
         raise InputError(
             "command line", "--samples", f"must be a positive integer, got {args.samples}"
         )
-    scenario = load_scenario(args.scenario, args.set, args.workspace)
+    with stage("model"):
+        scenario = load_scenario(args.scenario, args.set, args.workspace)
 
     def say(msg: str) -> None:
         sys.stderr.write(msg + "\n")
@@ -83,7 +107,8 @@ def run(args: argparse.Namespace) -> int:
     )
     if not args.quiet:
         say(f"rendering {fmt} ...")
-    atomic_write(Path(args.output), render(data, fmt))
+    with stage("render"):
+        atomic_write(Path(args.output), render(data, fmt))
     missing = [
         data[k]["error"]
         for k in ("certificate", "proofs", "simulation")

@@ -365,6 +365,8 @@ class ProofReport:
     assumption_checks: list[AssumptionCheck] = field(default_factory=list)
     robot_checks: dict[str, list] = field(default_factory=dict)
     seconds: float = 0.0
+    #: wall seconds of each independent part (proof module, robot, scenario) in its process
+    job_seconds: dict[str, float] = field(default_factory=dict)
 
     def by_id(self) -> dict[str, StepResult]:
         return {s.id: s for s in self.steps}
@@ -503,10 +505,18 @@ def check_all(
     t0 = time.perf_counter()
     jobs, cost, assemble = check_jobs(robots, scenarios, modules)
     # Costliest first, so that the two workers finish close together.
-    done = run_jobs({k: jobs[k] for k in sorted(jobs, key=lambda k: -cost[k])}, workers)
-    report = assemble(done)
+    order = sorted(jobs, key=lambda k: -cost[k])
+    done = run_jobs({k: (lambda k=k: _with_seconds(jobs[k])) for k in order}, workers)
+    report = assemble({k: v[1] for k, v in done.items()})
+    report.job_seconds = {k: v[0] for k, v in done.items()}
     report.seconds = time.perf_counter() - t0
     return report
+
+
+def _with_seconds(job):
+    t = time.perf_counter()
+    out = job()
+    return time.perf_counter() - t, out
 
 
 def check_jobs(robots: Iterable = (), scenarios: Iterable = (), modules: Sequence | None = None):

@@ -86,8 +86,11 @@ def build_report(
     summary: bool = False,
 ) -> dict:
     """The report data (see :func:`fpc_verify.report.data.gather`), computing what is missing."""
+    from fpc_verify.progress import stage
+
     cert, pr, sim = compute_all(scenario, certificate, proofs, simulation, samples=samples, say=say)
-    return gather(scenario, cert, pr, sim, output=output, argv=argv, summary=summary)
+    with stage("gather"):
+        return gather(scenario, cert, pr, sim, output=output, argv=argv, summary=summary)
 
 
 def render(data: dict, fmt: str) -> bytes:

@@ -82,25 +82,31 @@ def compute_all(
             tell("checking the proofs (beside the certificate) ...")
     if certificate is None:
         tell("certifying the gain set (sound bounds) ...")
+        beside = {} if pending is None else {"proofs": pending}
         try:
             certificate = run_certificate(
-                scenario, samples=samples, progress=say is not None, proofs=pending
+                scenario, samples=samples, progress=say is not None, **beside
             )
         except BaseException:
             if pending is not None:
                 pending.cancel()
             raise
+    from fpc_verify.progress import stage
+
     if proofs is None and pending is not None:
-        try:
-            proofs = pending.result()
-        except RuntimeError:  # the child failed: check here, so that its error surfaces
-            proofs = None
+        with stage("proof check (waited for)"):
+            try:
+                proofs = pending.result()
+            except RuntimeError:  # the child failed: check here, so that its error surfaces
+                proofs = None
     if proofs is None:
         tell("checking the proofs ...")
-        proofs = run_proofs(scenario)
+        with stage("proof check"):
+            proofs = run_proofs(scenario)
     if simulation is False or not run_simulation:
         simulation = None
     elif simulation is None:
         tell("simulating (velocity estimator, backward difference) ...")
-        simulation = run_simulations(scenario)
+        with stage("simulation"):
+            simulation = run_simulations(scenario)
     return certificate, proofs, simulation
