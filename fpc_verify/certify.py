@@ -133,9 +133,17 @@ def certify_scenario(
 
             samples = 20000 if samples is None else samples
             with Progress("workspace constants", enabled=None if progress else False) as bar:
+                # Beside the forked proof steps the claims are proved here, one after another:
+                # forked workers would share the second core with them (measured slower).
                 with stage("bounds"):
                     bounds = workspace_constants(
-                        scenario.robot, scenario.workspace, samples, sound, bar, cache=cache
+                        scenario.robot,
+                        scenario.workspace,
+                        samples,
+                        sound,
+                        bar,
+                        cache=cache,
+                        workers=1 if steps.forked else None,
                     )
 
             with stage("workspace image"):
@@ -210,6 +218,11 @@ class _CorrectionSteps:
                 raw = {i: (ERROR, f"{type(exc).__name__}: {exc}") for i in ids}
             self.seconds = self._bg.seconds if self._bg is not None else 0.0
         return {k: SimpleNamespace(status=st, evidence=ev) for k, (st, ev) in raw.items()}
+
+    @property
+    def forked(self) -> bool:
+        """Whether the steps are being checked in a child process now."""
+        return self._bg is not None and self._bg.forked
 
     def cancel(self) -> None:
         if self._bg is not None:
