@@ -221,8 +221,9 @@ class _CorrectionSteps:
 
     @property
     def forked(self) -> bool:
-        """Whether the steps are being checked in a child process now."""
-        return self._bg is not None and self._bg.forked
+        """Whether a child process checks the steps (or the whole proof check) now."""
+        bg = self._bg if self._bg is not None else self._proofs
+        return bool(getattr(bg, "forked", False))
 
     def cancel(self) -> None:
         if self._bg is not None:
