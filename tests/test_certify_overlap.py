@@ -57,9 +57,8 @@ def test_an_unconfirmed_correction_withdraws_proposition_1(monkeypatch, fresh_st
 def test_corrections_from_a_proof_check_of_the_same_run(monkeypatch, fresh_steps):
     monkeypatch.setenv("FPC_VERIFY_WORKERS", "1")
     sc = load_scenario(SPRING)
-    steps = {
-        k: SimpleNamespace(status=st, evidence=ev) for k, (st, ev) in C._step_results().items()
-    }
+    real = C._step_results
+    steps = {k: SimpleNamespace(status=st, evidence=ev) for k, (st, ev) in real().items()}
     report = SimpleNamespace(by_id=lambda: steps)  # as a ProofReport of this run answers
     seen = []
 
