@@ -134,3 +134,21 @@ def test_timings_are_exclusive_per_stage():
     assert d["wall"] >= sum(d["stages"].values())
     with progress.stage("nothing active"):  # a no-op outside a record
         pass
+
+
+def test_a_scenario_on_a_listed_robot_reuses_its_identities(robots_dir):
+    from fpc_verify.model.robot import load_robot
+    from fpc_verify.model.scenario import load_scenario
+    from fpc_verify.paper import proof
+    from fpc_verify.paper.proofs import epsilon
+    from fpc_verify.paper.robot_checks import check_robot
+
+    robot = load_robot(robots_dir / "scara.toml")
+    sc = load_scenario(robots_dir / "scara_experiment.toml")
+    rep = proof.check_all([robot], [sc], modules=[epsilon], workers=1)
+    merged = rep.robot_checks[f"{sc.robot.source} on {sc.source}"]
+    alone = check_robot(sc.robot, sc.workspace)  # the whole check on the box
+    assert _strip([c.to_dict() for c in merged]) == _strip([c.to_dict() for c in alone])
+    only = {c.id for c in check_robot(sc.robot, sc.workspace, workspace_only=True)}
+    assert only == {"H.pd", "detJ.nonzero"}
+    assert set(rep.job_seconds) >= {"robot 0", "scenario 0"}
