@@ -109,17 +109,22 @@ def profile(args: list[str], env: dict, top: int = 12) -> list[str]:
         if not out.exists():
             return ["    (no profile written)"]
         stats = pstats.Stats(str(out))
-    rows = []
+    rows, own = [], []
     total = max((v[3] for v in stats.stats.values()), default=0.0)
-    skip = ("/cli/__init__.py", "/_callable.py", "/_api.py", "/__main__.py", "runpy")
+    skip = ("/cli/", "/_callable.py", "/_api.py", "/__main__.py", "runpy")
     for (fn, line, name), (_cc, nc, tt, ct, _callers) in stats.stats.items():
+        short = fn.split("site-packages/", 1)[-1].split("fpc_verify/", 1)[-1]
+        own.append((tt, ct, nc, f"{short}:{line}({name})"))
         if "fpc_verify" not in fn or any(s in fn for s in skip) or ct >= 0.97 * total:
             continue
-        rel = fn.split("fpc_verify/", 1)[-1]
-        rows.append((ct, tt, nc, f"{rel}:{line}({name})"))
+        rows.append((ct, tt, nc, f"{short}:{line}({name})"))
     rows.sort(reverse=True)
+    own.sort(reverse=True)
     lines = [f"    top {top} package functions by cumulative time (profiled run {total:.1f} s):"]
     lines.append(f"    {'cum s':>7} {'own s':>7} {'calls':>7}  function")
     for ct, tt, nc, where in rows[:top]:
+        lines.append(f"    {ct:7.2f} {tt:7.2f} {nc:7d}  {where}")
+    lines.append(f"    top {top // 2} functions by own time (any library):")
+    for tt, ct, nc, where in own[: top // 2]:
         lines.append(f"    {ct:7.2f} {tt:7.2f} {nc:7d}  {where}")
     return lines
