@@ -27,8 +27,29 @@ def fresh_steps(monkeypatch, store):
     monkeypatch.setattr(C._CorrectionSteps, "_done", None)  # checked again in this test
 
 
+def _steps_in_a_child() -> dict:
+    """The real step results, checked in a forked child: run here, they would leave sympy's and
+    the proof modules' memoised state behind, which changes the digits of later evidence
+    (tests/test_proof_docs.py compares those byte for byte)."""
+    import os
+
+    from fpc_verify.parallel import Background
+
+    old = os.environ.get("FPC_VERIFY_WORKERS")
+    os.environ["FPC_VERIFY_WORKERS"] = "2"
+    try:
+        bg = Background(C._step_results)
+        assert bg.forked
+        return bg.result()
+    finally:
+        if old is None:
+            del os.environ["FPC_VERIFY_WORKERS"]
+        else:
+            os.environ["FPC_VERIFY_WORKERS"] = old
+
+
 def _broken(step: str):
-    real = C._step_results()
+    real = _steps_in_a_child()
 
     def results():
         return {**real, step: (ERROR, "boom (test)")}
@@ -58,7 +79,9 @@ def test_corrections_from_a_proof_check_of_the_same_run(monkeypatch, fresh_steps
     monkeypatch.setenv("FPC_VERIFY_WORKERS", "1")
     sc = load_scenario(SPRING)
     real = C._step_results
-    steps = {k: SimpleNamespace(status=st, evidence=ev) for k, (st, ev) in real().items()}
+    steps = {
+        k: SimpleNamespace(status=st, evidence=ev) for k, (st, ev) in _steps_in_a_child().items()
+    }
     report = SimpleNamespace(by_id=lambda: steps)  # as a ProofReport of this run answers
     seen = []
 
@@ -72,5 +95,6 @@ def test_corrections_from_a_proof_check_of_the_same_run(monkeypatch, fresh_steps
     steps.pop("P1.34c")  # a proof check without a step: checked on their own
     monkeypatch.setattr(C, "_step_results", real)
     monkeypatch.setattr(C._CorrectionSteps, "_done", None)
+    monkeypatch.setenv("FPC_VERIFY_WORKERS", "2")  # checked in a child, not here (see above)
     again = C.certify_scenario(sc, 300, repairs=False, proofs=SimpleNamespace(result=proofs))
     assert len(again.corrections) == 5
