@@ -30,16 +30,12 @@ Any difference is reported with the field's path (``quantities.eps_3.lower``, ``
 
 from __future__ import annotations
 
-import datetime
 import hashlib
 import json
 import math
-import os
-import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from fpc_verify import __version__
 from fpc_verify.errors import InputError
 
 FORMAT = "fpc-verify certificate 1"
@@ -76,10 +72,6 @@ def jsonable(obj):
     return obj
 
 
-def sha256_file(path: str | Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def digest(doc: dict) -> str:
     body = {k: v for k, v in doc.items() if k != "digest"}
     text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
@@ -100,43 +92,6 @@ def scenario_data(scenario) -> dict:
             "frame": getattr(scenario, "frame", "world"),  # issue 11: gains per wall axis
         }
     )
-
-
-def document(cert, scenario, overrides=(), workspace_arg: str | None = None) -> dict:
-    doc = jsonable(cert.to_dict())
-    doc["format"] = FORMAT
-    doc["files"] = {
-        "scenario": {
-            "path": str(Path(scenario.source).resolve()),
-            "sha256": sha256_file(scenario.source),
-        },
-        "robot": {
-            "path": str(Path(scenario.robot.source).resolve()),
-            "sha256": sha256_file(scenario.robot.source),
-        },
-    }
-    doc["inputs"] = {"overrides": list(overrides), "workspace": workspace_arg}
-    doc["scenario_data"] = scenario_data(scenario)
-    doc["meta"] = {
-        "fpc_verify": __version__,
-        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-    }
-    doc["digest"] = digest(doc)
-    return doc
-
-
-def save(doc: dict, path: str | Path) -> None:
-    """Write atomically: a failure leaves no partial file behind."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=".cert-", suffix=".json", dir=path.parent or ".")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(doc, fh, indent=1, allow_nan=False)
-            fh.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 @dataclass
@@ -186,11 +141,10 @@ MAX_DEPTH = 40
 SCHEMA_FILE = Path(__file__).with_name("certificate.schema.json")
 
 
-def _field(path) -> str:
-    out = ""
-    for p in path:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
-    return out
+def _path(path) -> str:
+    from fpc_verify.recheck_errors import field_path  # only for a rejected file
+
+    return field_path(path)
 
 
 def _check_values(src: str, doc) -> None:
@@ -199,39 +153,13 @@ def _check_values(src: str, doc) -> None:
     while stack:
         v, path, depth = stack.pop()
         if depth > MAX_DEPTH:
-            raise InputError(src, _field(path), f"nested deeper than {MAX_DEPTH} levels")
+            raise InputError(src, _path(path), f"nested deeper than {MAX_DEPTH} levels")
         if isinstance(v, dict):
             stack += [(x, (*path, k), depth + 1) for k, x in v.items()]
         elif isinstance(v, list):
             stack += [(x, (*path, i), depth + 1) for i, x in enumerate(v)]
         elif isinstance(v, float) and not math.isfinite(v):
-            raise InputError(src, _field(path), "expected a finite number")
-
-
-def _schema_problem(err) -> tuple[str, str]:
-    """(field, problem) of a jsonschema error, in the words of the one-line error."""
-    path = list(err.absolute_path)
-    v, val = err.validator, err.validator_value
-    if v == "type":
-        kinds = [val] if isinstance(val, str) else list(val)
-        kinds = [k for k in kinds if k != "null"] or kinds  # null marks "none"; name the type
-        words = {"number": "a number", "integer": "an integer", "string": "a string",
-                 "boolean": "true or false", "array": "a list", "object": "a table (JSON object)",
-                 "null": "null"}  # fmt: skip
-        return _field(path), "expected " + " or ".join(words.get(k, k) for k in kinds)
-    if v == "required":
-        missing = next((k for k in val if k not in err.instance), "?")
-        return _field([*path, missing]), "missing"
-    if v == "additionalProperties":
-        known = set(err.schema.get("properties", {}))
-        extra = next((k for k in err.instance if k not in known), "?")
-        return _field([*path, extra]), "unknown field"
-    if v in ("enum", "const"):
-        opts = val if v == "enum" else [val]
-        return _field(path), "expected " + " or ".join(repr(o) for o in opts)
-    if v == "pattern":
-        return _field(path), "malformed (expected a sha256 hex digest)"
-    return _field(path), err.message[:120]
+            raise InputError(src, _path(path), "expected a finite number")
 
 
 def load(path: str | Path) -> dict:
@@ -255,7 +183,9 @@ def load(path: str | Path) -> dict:
     schema = json.loads(SCHEMA_FILE.read_text())
     err = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(doc))
     if err is not None:
-        raise InputError(src, *_schema_problem(err))
+        from fpc_verify.recheck_errors import schema_problem  # only for a rejected file
+
+        raise InputError(src, *schema_problem(err))
     return doc
 
 

@@ -137,7 +137,7 @@ def test_static_check_would_see_a_banned_import(tmp_path):
 def certificate(tmp_path_factory):
     import shutil
 
-    from fpc_verify.recheck import document, save
+    from fpc_verify.certificate_file import document, save
 
     from .test_certify import SPRING, run
 

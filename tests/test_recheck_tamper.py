@@ -16,7 +16,8 @@ import pytest
 
 from fpc_verify.certify import CERTIFIED, certify
 from fpc_verify.model.scenario import load_scenario
-from fpc_verify.recheck import digest, document, recheck, save, sha256_file
+from fpc_verify.certificate_file import document, save, sha256_file
+from fpc_verify.recheck import digest, recheck
 
 from .test_certify import SPRING, constants_for, image_for, run
 

@@ -14,7 +14,7 @@ import math
 from fpc_verify.certify import CERTIFIED
 from fpc_verify.cli._text import shorten_paths
 from fpc_verify.errors import InputError
-from fpc_verify.recheck import document, jsonable, save
+from fpc_verify.certificate_file import document, jsonable, save
 from fpc_verify.report import command_line, report_path, write_report
 
 NAME = "certify"

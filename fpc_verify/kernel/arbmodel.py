@@ -19,8 +19,8 @@ import sympy as sp
 
 from fpc_verify.kernel import linalg as la
 from fpc_verify.kernel.balls import arb_lambdify
+from fpc_verify.model.joint import JointModel
 from fpc_verify.model.robot import Robot
-from fpc_verify.model.symbolic import JointModel
 
 
 class ArbModel:

@@ -29,8 +29,8 @@ from fpc_verify.kernel.trigpoly import (
     nf,
     trig_poly,
 )
+from fpc_verify.model.joint import JointModel
 from fpc_verify.model.robot import Robot
-from fpc_verify.model.symbolic import JointModel
 
 
 def pencil(robot: Robot, claim: str) -> tuple[list[list[Poly]], list[list[Poly]]] | None:

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import copy
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,7 +22,7 @@ from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
 from fpc_verify.model.finite import check_finite_on_box
 from fpc_verify.model.robot import Robot, load_robot
-from fpc_verify.model.tomlio import Table, check_number, parse_value, read_toml
+from fpc_verify.model.tomlio import Table, read_toml
 from fpc_verify.model.units import joint_factors, unit_factor
 
 SATURATIONS = ("sigma_h", "sigma_s")
@@ -145,96 +144,6 @@ class Scenario:
         return ((-n2, n1), (n1, n2))
 
 
-def _set_override(data: dict, assignment: str) -> str:
-    """Apply one ``--set section.key=value``; returns the dotted key."""
-    if len(assignment) > limit("max_option_chars"):
-        raise exceeded(
-            "command line", "--set", f"value has {len(assignment)} characters", "max_option_chars"
-        )
-    key, sep, text = assignment.partition("=")
-    key = key.strip()
-    if not sep or not key:
-        raise InputError(
-            "command line", "--set", f"expected section.key=value, got {clip(assignment)!r}"
-        )
-    parts = key.split(".")
-    if not all(p.strip() for p in parts) or len(parts) > limit("max_nesting"):
-        raise InputError("command line", "--set", f"not a dotted key: {clip(key)!r}")
-    where = f"--set {clip(key, 60)}"
-    node = data
-    for p in parts[:-1]:
-        node = node.setdefault(p, {})
-        if not isinstance(node, dict):
-            raise InputError("command line", where, f"{clip(p, 40)!r} is not a table")
-    node[parts[-1]] = parse_value(text.strip(), "command line", where)
-    return key
-
-
-_WS = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\s*$")
-
-
-def _ws_number(text: str, item: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise InputError(
-            "command line", "--workspace", f"not a number: {clip(text, 40)!r} in {clip(item)!r}"
-        ) from None
-    return check_number(v, "command line", "--workspace")
-
-
-def parse_workspace(text: str, joints: list[str], types=None) -> dict[str, Any]:
-    """``"q1=20:70,q2=-80:-30"`` (degrees; metres for prismatic joints) -> a ``[workspace]``."""
-    if len(text) > limit("max_option_chars"):
-        raise exceeded(
-            "command line", "--workspace", f"value has {len(text)} characters", "max_option_chars"
-        )
-    box = {}
-    for item in text.split(","):
-        m = _WS.match(item)
-        if not m:
-            raise InputError(
-                "command line", "--workspace", f"expected name=lo:hi, got {clip(item.strip())!r}"
-            )
-        name, lo, hi = m.group(1), _ws_number(m.group(2), item), _ws_number(m.group(3), item)
-        if name not in joints:
-            raise InputError("command line", "--workspace", f"unknown joint {clip(name, 40)!r}")
-        if name in box:
-            raise InputError("command line", "--workspace", f"joint {name} given twice")
-        if not lo < hi:
-            raise InputError(
-                "command line",
-                "--workspace",
-                f"{name}: empty range: lower {lo:g} must be below upper {hi:g}",
-            )
-        box[name] = [lo, hi]
-    missing = [j for j in joints if j not in box]
-    if missing:
-        raise InputError(
-            "command line", "--workspace", f"no range for joint(s) {', '.join(missing)}"
-        )
-    if types is None or "prismatic" not in types:
-        return {"unit": "deg", **box}
-    return {"unit": ["deg" if t == "revolute" else "m" for t in types], **box}
-
-
-def _from_command_line(
-    exc: InputError, source: str, keys: list[str], workspace: bool
-) -> InputError:
-    """Blame ``--set KEY`` (or ``--workspace``) for an error in a value that came from it."""
-    if exc.source != source:
-        return exc
-    if workspace and (exc.field == "workspace" or exc.field.startswith("workspace.")):
-        return InputError("command line", "--workspace", f"{exc.field}: {exc.problem}")
-    for key in keys:
-        if exc.field == key or exc.field.startswith((key + ".", key + "[")):
-            return InputError("command line", f"--set {clip(exc.field, 60)}", exc.problem)
-    for key in keys:  # a check on a whole table (e.g. steps = duration / sample_time)
-        if exc.field and key.startswith(exc.field + "."):
-            return InputError("command line", f"--set {clip(key, 60)}", exc.problem)
-    return exc
-
-
 def _diag(tab: Table, name: str, m: int, positive=True, default=None):
     if default is not None and not tab.has(name):
         return default
@@ -322,6 +231,10 @@ def load_scenario(
     """
     source = str(path)
     data = copy.deepcopy(read_toml(path))
+    if not overrides and workspace is None:
+        return _validate(data, source, Path(path), None)
+    from fpc_verify.model.scenario_input import _from_command_line, _set_override
+
     keys = [_set_override(data, item) for item in overrides]
     try:
         return _validate(data, source, Path(path), workspace)
@@ -352,6 +265,8 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
     m = robot.m
     joints = [s.name for s in robot.q]
     if workspace is not None:
+        from fpc_verify.model.scenario_input import parse_workspace
+
         data["workspace"] = parse_workspace(workspace, joints, robot.types)
         top = Table(data, source)
 
@@ -360,6 +275,8 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
     frame = ctl.string("frame", default="world", choices=FRAMES)
     gtab = top.table("gains")
     if frame == "wall":
+        from fpc_verify.model.scenario_input import _named_wall_gains
+
         _named_wall_gains(gtab)
     gains = _gains(gtab, m)
     env = _environment(top.table("environment"), m)
@@ -451,18 +368,3 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
         raw=data,
         frame=frame,
     )
-
-
-def _named_wall_gains(tab: Table) -> None:
-    """Wall-frame gains may be written by axis name, ``K_P = { t = 80, n = 8 }``: turn each
-    such table into the (t, n) list the rest of the loader reads."""
-    for key in GAIN_KEYS:
-        val = tab.get(key, None)
-        if not isinstance(val, dict):
-            continue
-        sub = tab.table(key)
-        sub.unknown_keys(set(WALL_AXES))
-        for ax in WALL_AXES:
-            if not sub.has(ax):
-                raise sub.error(ax, "missing (a wall-frame gain names both axes t and n)")
-        tab.data[key] = [val[ax] for ax in WALL_AXES]

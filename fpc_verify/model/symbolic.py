@@ -23,6 +23,7 @@ import sympy as sp
 from sympy.polys.polyerrors import BasePolynomialError
 
 from fpc_verify.errors import InputError
+from fpc_verify.model.joint import JointModel  # noqa: F401 (re-exported: the model (1))
 from fpc_verify.model.robot import Robot
 
 
@@ -79,55 +80,6 @@ def _christoffel_fourier(H: sp.Matrix, q, qd) -> sp.Matrix | None:
 def time_derivative(M: sp.Matrix, q, qd) -> sp.Matrix:
     """d/dt M(q) = sum_k dM/dq_k qd_k."""
     return sum((M.diff(qk) * qdk for qk, qdk in zip(q, qd, strict=True)), sp.zeros(*M.shape))
-
-
-@dataclass(frozen=True)
-class JointModel:
-    """Joint-space model (1) of a :class:`~fpc_verify.model.robot.Robot`, all symbolic."""
-
-    robot: Robot
-
-    @property
-    def q(self):
-        return self.robot.q
-
-    @property
-    def qd(self):
-        return self.robot.qd
-
-    @property
-    def H(self) -> sp.Matrix:
-        return self.robot.H
-
-    @property
-    def F(self) -> sp.Matrix:
-        return self.robot.F
-
-    @property
-    def g(self) -> sp.Matrix:
-        return self.robot.g
-
-    @property
-    def x(self) -> sp.Matrix:
-        return self.robot.x
-
-    @cached_property
-    def C(self) -> sp.Matrix:
-        """C(q, qdot) by Christoffel symbols of H (never the file's copy)."""
-        return christoffel_C(self.H, self.q, self.qd)
-
-    @cached_property
-    def J(self) -> sp.Matrix:
-        """Analytical Jacobian J = dx/dq (m x n)."""
-        return self.x.jacobian(self.q)
-
-    @cached_property
-    def Jdot(self) -> sp.Matrix:
-        return time_derivative(self.J, self.q, self.qd)
-
-    @cached_property
-    def Hdot(self) -> sp.Matrix:
-        return time_derivative(self.H, self.q, self.qd)
 
 
 @dataclass(frozen=True)

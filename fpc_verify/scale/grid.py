@@ -137,7 +137,7 @@ def overrides(scenario_path: str, point: dict[str, Any], base: list[str] = ()) -
     Indexed fields and scalars for list fields are resolved against the file's current value,
     so the result is the whole list, e.g. ``gains.M_E[1]=12`` -> ``gains.M_E=[11.5, 12.0]``.
     """
-    from fpc_verify.model.scenario import _set_override  # the same parser --set uses
+    from fpc_verify.model.scenario_input import _set_override  # the same parser --set uses
 
     data = copy.deepcopy(read_toml(scenario_path))
     for item in base:

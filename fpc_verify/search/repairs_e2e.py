@@ -176,7 +176,8 @@ def reload(sc, overrides: list[str]):
     with the user's options already applied (``Scenario.raw``), then ``overrides``, validated."""
     from pathlib import Path
 
-    from fpc_verify.model.scenario import _from_command_line, _set_override, _validate
+    from fpc_verify.model.scenario import _validate
+    from fpc_verify.model.scenario_input import _from_command_line, _set_override
 
     data = copy.deepcopy(sc.raw)
     keys = [_set_override(data, o) for o in overrides]
