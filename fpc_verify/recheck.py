@@ -225,7 +225,7 @@ def _same_robot(src: str, doc: dict, scenario, read: dict[str, bytes]) -> list[s
 
 def recheck(path: str | Path) -> RecheckReport:
     """Re-verify a saved certificate; see the module docstring for the steps."""
-    from fpc_verify.kernel.bound import constant_names
+    from fpc_verify.kernel.functions import constant_names
     from fpc_verify.kernel.witness import recheck_bound
     from fpc_verify.model.scenario import load_scenario
     from fpc_verify.paper.certificate import certify

@@ -7,9 +7,9 @@ import shutil
 
 import pytest
 
+from fpc_verify.certificate_file import document, save
 from fpc_verify.cli import main
 from fpc_verify.errors import InputError
-from fpc_verify.certificate_file import document, save
 from fpc_verify.recheck import digest, recheck
 
 from .test_certify import SPRING, run

@@ -14,9 +14,9 @@ import shutil
 
 import pytest
 
+from fpc_verify.certificate_file import document, save, sha256_file
 from fpc_verify.certify import CERTIFIED, certify
 from fpc_verify.model.scenario import load_scenario
-from fpc_verify.certificate_file import document, save, sha256_file
 from fpc_verify.recheck import digest, recheck
 
 from .test_certify import SPRING, constants_for, image_for, run

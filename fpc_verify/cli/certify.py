@@ -11,10 +11,10 @@ import argparse
 import json
 import math
 
+from fpc_verify.certificate_file import document, jsonable, save
 from fpc_verify.certify import CERTIFIED
 from fpc_verify.cli._text import shorten_paths
 from fpc_verify.errors import InputError
-from fpc_verify.certificate_file import document, jsonable, save
 from fpc_verify.report import command_line, report_path, write_report
 
 NAME = "certify"

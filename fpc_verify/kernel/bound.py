@@ -5,18 +5,10 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 
+from fpc_verify.kernel.functions import constant_names  # noqa: F401 (re-exported)
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 
 __all__ = ["Bound", "PROVED", "REFUTED", "NOT_REFUTED", "constant_names"]
-
-
-def constant_names(n: int) -> list[str]:
-    """The workspace constants of an n-joint robot, in certificate order."""
-    return (
-        ["detJ_min", "mu_m", "mu_M", "f_m", "f_M", "k_c", "k_c34"]
-        + [f"B_g{i + 1}" for i in range(n)]
-        + [f"B_J{i + 1}" for i in range(n)]
-    )
 
 
 @dataclass(frozen=True)

@@ -50,7 +50,6 @@ from fpc_verify.kernel import linalg as la
 from fpc_verify.kernel.arbmodel import ArbModel
 from fpc_verify.kernel.balls import value
 from fpc_verify.kernel.taylor import TM, promote, restrict
-from fpc_verify.kernel.taylor import Box as TMBox
 
 #: side that needs a sound bound: "lower" for minima, "upper" for maxima.
 SIDES = {
@@ -69,6 +68,15 @@ MATRIX = {
     "f_m": ("F", "lower"),
     "f_M": ("F", "upper"),
 }
+
+
+def constant_names(n: int) -> list[str]:
+    """The workspace constants of an n-joint robot, in certificate order."""
+    return (
+        ["detJ_min", "mu_m", "mu_M", "f_m", "f_M", "k_c", "k_c34"]
+        + [f"B_g{i + 1}" for i in range(n)]
+        + [f"B_J{i + 1}" for i in range(n)]
+    )
 
 
 def side_of(name: str) -> str:
@@ -178,33 +186,6 @@ def _tensor_q(model: ArbModel, zq):
             cache.pop(next(iter(cache)))
         cache[key] = T
     return T
-
-
-def tensor_quality(model: ArbModel, qbox) -> tuple[float, int]:
-    """How coarse a position box is for the velocity claims: the largest remainder of the
-    Taylor models of T_k(q) relative to the largest |T_k| entry, and the coordinate that
-    contributes most to the models' gaps (where to bisect)."""
-    from fpc_verify.kernel.interval import split_point  # local: interval imports nothing from here
-
-    centre = [split_point(lo, hi) for lo, hi in qbox]
-    rad = [
-        arb((arb(hi) - arb(c)).max(arb(c) - arb(lo)).upper())
-        for (lo, hi), c in zip(qbox, centre, strict=True)
-    ]
-    ctx = TMBox(rad, TENSOR_DEGREE)
-    z = [TM.variable(c, i, ctx) for i, c in enumerate(centre)]
-    T = _tensor_q(model, z)
-    flat = [x for Tk in T for row in Tk for x in row if isinstance(x, TM)]
-    if not flat:
-        return 0.0, 0
-    big = max(float(x.c0.abs_upper()) for x in flat) or 1.0
-    worst = max(float(x.R.upper()) for x in flat) / big
-    rel = [hi - lo for lo, hi in qbox]
-    loose = [0.0] * len(qbox)
-    for x in flat:
-        for i, w in enumerate(x.looseness(rel)):
-            loose[i] += w
-    return worst, loose.index(max(loose))
 
 
 def _C_x(model: ArbModel, z, p):

@@ -48,26 +48,6 @@ def _loads(text: str, source: str, field: str) -> dict[str, Any]:
     return data
 
 
-def parse_value(text: str, source: str, field: str) -> Any:
-    """A TOML value written on the command line (``[0.1, 0.1]``, ``2.5``, ``"deg"``).
-
-    A bare word that is not valid TOML is taken as a string, so ``--set env.type=plane`` works.
-    The same limits as for a file apply (``max_option_chars``, digits, nesting).
-    """
-    if len(text) > limit("max_option_chars"):
-        raise exceeded(source, field, f"value has {len(text)} characters", "max_option_chars")
-    if "\n" in text or "\r" in text:
-        raise InputError(source, field, f"not a TOML value: {clip(text)!r}")
-    try:
-        return _loads(f"v = {text}", source, field)["v"]
-    except InputError as exc:
-        if "limit " in exc.problem:
-            raise
-        if text.replace("_", "").replace("-", "").isalnum():
-            return text
-        raise InputError(source, field, f"not a TOML value: {clip(text)!r}") from None
-
-
 @dataclass(frozen=True)
 class Table:
     """A TOML table with its file and dotted path, for precise error messages."""

@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from fpc_verify.errors import InputError
-from fpc_verify.model.tomlio import parse_value, read_toml
+from fpc_verify.model.scenario_input import parse_value
+from fpc_verify.model.tomlio import read_toml
 
 _FIELD = re.compile(r"^([A-Za-z_][A-Za-z_0-9]*(?:\.[A-Za-z_][A-Za-z_0-9]*)+)(?:\[(\d+)\])?$")
 

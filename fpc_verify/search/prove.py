@@ -24,11 +24,11 @@ from fpc_verify.kernel.functions import (
     needs_anchor,
     phi_for,
     side_of,
-    tensor_quality,
     velocity_faces,
 )
 from fpc_verify.kernel.interval import split_point
 from fpc_verify.search.bisection import prove_nested, prove_positive, prove_positive_parallel
+from fpc_verify.search.quality import tensor_quality
 from fpc_verify.search.sampling import Estimate, estimate
 
 MARGINS = (0.004, 0.012, 0.04, 0.12, 0.4, 1.5)

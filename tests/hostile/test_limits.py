@@ -16,7 +16,7 @@ from fpc_verify.errors import InputError
 from fpc_verify.limits import LIMITS, check_count, clip
 from fpc_verify.model.expr import number, parse_expr
 from fpc_verify.model.files import read_json_limited, read_text_limited
-from fpc_verify.model.tomlio import parse_value
+from fpc_verify.model.scenario_input import parse_value
 
 Q = sp.Symbol("q", real=True)
 
