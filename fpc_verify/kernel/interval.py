@@ -16,7 +16,6 @@ where, when to stop) are search: :mod:`fpc_verify.search.bisection`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -71,13 +70,9 @@ def lower_bound(
         return Verdict(low, None)
     if out.c0 < 0:  # phi(centre) < 0: the claim is false
         return Verdict(low, None, centre)
-    allowed = list(range(len(box))) if dims is None else list(dims)
-    widths = [hi - lo for lo, hi in box]
-    rel = [w / s for w, s in zip(widths, scale or widths, strict=True)]
-    loose = out.looseness(rel)
-    if all(math.isfinite(loose[i]) for i in allowed) and max(loose[i] for i in allowed) > 0:
-        return Verdict(low, max(allowed, key=lambda i: loose[i]))
-    return Verdict(low, max(allowed, key=lambda i: rel[i]))
+    from fpc_verify.kernel.split import choose_split  # only for a box that is not proved
+
+    return Verdict(low, choose_split(out, box, scale, dims))
 
 
 def bisect(b: Box, k: int) -> tuple[Box, Box]:

@@ -20,7 +20,6 @@ elementary bounds:
 
 from __future__ import annotations
 
-import math
 from itertools import combinations_with_replacement
 
 from flint import arb, arb_series
@@ -299,40 +298,6 @@ class TM:
                     edge = edge.max(-(b * b) / (4 * a))
             lo = lo + edge
         return lo
-
-    def looseness(self, rel: list[float]) -> list[float]:
-        """Per coordinate, how much of the gap between lower() and the true minimum it causes.
-
-        Linear and pure quadratic terms are minimised exactly; mixed and higher terms are
-        charged to the coordinates they contain, the remainder in proportion to ``rel`` (each
-        coordinate's width relative to the whole domain).
-        """
-        tab = self.ctx.tab
-        out = [0.0] * tab.d
-        rp = self.ctx.rpow
-        for i, e in enumerate(tab.monos):
-            if tab.deg[i] < 2 or (tab.deg[i] == 2 and max(e) == 2) or self.c[i].is_zero():
-                continue
-            w = float(_mag(self.c[i]) * rp[i])
-            for j, x in enumerate(e):
-                if x:
-                    out[j] += w
-        total = sum(rel) or 1.0
-        R = float(self.R.upper()) if self.R.is_finite() else math.inf
-        return [o + R * w / total for o, w in zip(out, rel, strict=True)]
-
-    def truncate(self, k: int, ctx: Box) -> TM:
-        """The same function as a degree-``k`` TM on ``ctx`` (same variables and box)."""
-        s = self.sums()
-        R = self.R
-        for m in range(k + 1, len(s)):
-            R = R + s[m]
-        tab = ctx.tab
-        c = [_ZERO] * tab.M
-        for i, e in enumerate(self.ctx.tab.monos):
-            if self.ctx.tab.deg[i] <= k:
-                c[tab.index[e]] = self.c[i]
-        return TM(c, R, ctx)
 
 
 def _series(f: str, x: arb, n: int) -> list[arb]:

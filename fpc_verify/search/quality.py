@@ -9,8 +9,11 @@ from __future__ import annotations
 from flint import arb
 
 from fpc_verify.kernel.arbmodel import ArbModel
-from fpc_verify.kernel.functions import TENSOR_DEGREE, TM, TMBox, _tensor_q
+from fpc_verify.kernel.functions import TENSOR_DEGREE, _tensor_q
 from fpc_verify.kernel.interval import split_point
+from fpc_verify.kernel.split import looseness
+from fpc_verify.kernel.taylor import TM
+from fpc_verify.kernel.taylor import Box as TMBox
 
 
 def tensor_quality(model: ArbModel, qbox) -> tuple[float, int]:
@@ -33,6 +36,6 @@ def tensor_quality(model: ArbModel, qbox) -> tuple[float, int]:
     rel = [hi - lo for lo, hi in qbox]
     loose = [0.0] * len(qbox)
     for x in flat:
-        for i, w in enumerate(x.looseness(rel)):
+        for i, w in enumerate(looseness(x, rel)):
             loose[i] += w
     return worst, loose.index(max(loose))

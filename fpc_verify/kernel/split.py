@@ -1,0 +1,45 @@
+"""Which coordinate of a box to bisect next: steers the subdivision, never decides a bound.
+
+Used by :func:`fpc_verify.kernel.interval.lower_bound` only on a box whose bound is not yet
+proved (during a search), so a recheck of an accepted witness tree does not load it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from fpc_verify.kernel.taylor import TM, _mag
+
+
+def choose_split(out: TM, box, scale: Sequence[float] | None, dims: Sequence[int] | None) -> int:
+    """The coordinate whose width contributes most to the gap of ``out`` (else the widest)."""
+    allowed = list(range(len(box))) if dims is None else list(dims)
+    widths = [hi - lo for lo, hi in box]
+    rel = [w / s for w, s in zip(widths, scale or widths, strict=True)]
+    loose = looseness(out, rel)
+    if all(math.isfinite(loose[i]) for i in allowed) and max(loose[i] for i in allowed) > 0:
+        return max(allowed, key=lambda i: loose[i])
+    return max(allowed, key=lambda i: rel[i])
+
+
+def looseness(tm: TM, rel: list[float]) -> list[float]:
+    """Per coordinate, how much of the gap between lower() and the true minimum it causes.
+
+    Linear and pure quadratic terms are minimised exactly; mixed and higher terms are
+    charged to the coordinates they contain, the remainder in proportion to ``rel`` (each
+    coordinate's width relative to the whole domain).
+    """
+    tab = tm.ctx.tab
+    out = [0.0] * tab.d
+    rp = tm.ctx.rpow
+    for i, e in enumerate(tab.monos):
+        if tab.deg[i] < 2 or (tab.deg[i] == 2 and max(e) == 2) or tm.c[i].is_zero():
+            continue
+        w = float(_mag(tm.c[i]) * rp[i])
+        for j, x in enumerate(e):
+            if x:
+                out[j] += w
+    total = sum(rel) or 1.0
+    R = float(tm.R.upper()) if tm.R.is_finite() else math.inf
+    return [o + R * w / total for o, w in zip(out, rel, strict=True)]
