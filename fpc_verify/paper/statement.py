@@ -14,22 +14,6 @@ def workspace_text(cert) -> str:
     return ", ".join(f"{j} in {_deg(b)}" for j, b in zip(cert.joints, cert.workspace, strict=True))
 
 
-def _numbers(c) -> str:
-    if c.lhs is None or c.rhs is None:
-        return c.status
-    rel = ">" if c.holds else ("<=" if c.status == "refuted" else "vs")
-    return f"{c.lhs:.4g} {rel} {c.rhs:.4g}"
-
-
-K25P = "(25')"
-TEXT = {
-    "(25)": "(25) beta_d > kappa/f_m",
-    "(25')": "(25') beta_d > kappa/(4 f_m)",
-    "A3": "A3 sup|f_e| <= L_E",
-    "(17)": "(17) equilibrium inside W",
-}
-
-
 def statement(cert, scenario) -> list[str]:
     """What is (and is not) certified, citing equation numbers."""
     by = {c.id: c for c in cert.conditions}
@@ -59,58 +43,10 @@ def statement(cert, scenario) -> list[str]:
             "the corrected V (centred at (17), k_c34 in (26)); the equilibrium "
             f"(inside W) is asymptotically stable for trajectories that remain in W."
         )
-    elif p == "not applicable":
-        why = []
-        if "A2" in by and by["A2"].status == "refuted":
-            why.append(
-                "Assumption 2 fails (it needs the spring (4) with K_e diagonal positive "
-                "definite; "
-                + (
-                    "a plane's stiffness k n n^T is rank one)"
-                    if env.kind == "plane"
-                    else "K_e is not)"
-                )
-            )
-        if "A1" in by and by["A1"].status == "refuted":
-            why.append("Assumption 1 fails (T_i <= B_gi)")
-        extra = ""
-        c25 = by.get("(25)")
-        if c25 is not None and not c25.holds:
-            extra = (
-                f" Even with a spring (4), these gains would not pass (25): beta_d = "
-                f"{c25.lhs:.4g} vs kappa/f_m = {c25.rhs:.4g}"
-                + (
-                    f" (nor (25'): kappa/(4 f_m) = {by[K25P].rhs:.4g})"
-                    if "(25')" in by and not by["(25')"].holds
-                    else ""
-                )
-                + "."
-            )
-        out.append(
-            f"Proposition 1 does NOT cover these gains: it is not applicable to this "
-            f"scenario ({envtxt}): " + "; ".join(why) + "." + extra
-        )
-    else:
-        failing = [
-            c.id
-            for c in cert.conditions
-            if c.result in ("prop1", "both")
-            and not c.holds
-            and c.id not in ("(25)", "(18)", "(25')", "(18')")
-        ]
-        if not any(by.get(k) and by[k].holds for k in ("(18)", "(18')")):
-            failing.append("(25)/(18) and (25')/(18')")
-        detail = [
-            f"{TEXT.get(k, k)}: {_numbers(by[k])}"
-            for k in ("(25)", "(25')", "(17)", "A3")
-            if k in by and not by[k].holds
-        ]
-        out.append(
-            f"Proposition 1 is NOT CERTIFIED on W = {{{ws}}}: not proved: "
-            + ", ".join(failing)
-            + "."
-            + (" " + "; ".join(detail) + "." if detail else "")
-        )
+    else:  # the wording of a failure (lazily: a certified recheck does not need it)
+        from fpc_verify.paper.statement_failed import prop1_failed
+
+        out.append(prop1_failed(cert, by, ws, envtxt, env))
     s = cert.sec4
     if s == "certified":
         out.append(
@@ -119,17 +55,9 @@ def statement(cert, scenario) -> list[str]:
             "is in W (force term bounded by M_E)."
         )
     else:
-        c41 = by.get("(41)")
-        num = ""
-        if c41 is not None and c41.lhs is not None and c41.rhs is not None:
-            num = (
-                f" (LHS of (41) = {c41.rhs:.4g} N {'>=' if c41.status == 'refuted' else 'vs'}"
-                f" u_M = {c41.lhs:.4g} N)"
-            )
-        out.append(
-            f"Section 4, (41): {s.upper()} on W: the sufficient torque bound (41) is "
-            f"not proved{num}, so unsaturated torques are not guaranteed by it."
-        )
+        from fpc_verify.paper.statement_failed import sec4_failed
+
+        out.append(sec4_failed(by, s))
     out.append(
         "Assumed, not checked: the robot file's model is exact; control in continuous time "
         "(no sampling, quantisation or noise); trajectories stay in W (this is a regional "
