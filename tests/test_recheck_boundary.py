@@ -6,12 +6,27 @@
   function);
 * dynamically, ``fpc-verify recheck`` runs in a subprocess in which cvxpy, clarabel, scipy, numba,
   matplotlib and jinja2 cannot be imported (a ``sitecustomize`` on PYTHONPATH installs a
-  ``sys.meta_path`` finder that refuses them), accepts a certificate, and loads at most
-  :data:`BUDGET` physical lines of package code: every ``fpc_verify.*`` module in
-  ``sys.modules`` except the CLI view (``fpc_verify.cli`` dispatch and ``fpc_verify.cli.recheck``,
-  which parse arguments and print; they decide nothing), i.e. what ``fpc_verify.recheck.recheck``
-  loads. The failure message also gives the code-only count (no blank, comment or docstring
-  lines).
+  ``sys.meta_path`` finder that refuses them), accepts a certificate, and the package code it
+  loads is counted: every ``fpc_verify.*`` module in ``sys.modules`` except the CLI view
+  (``fpc_verify.cli`` dispatch and ``fpc_verify.cli.recheck``, which parse arguments and print;
+  they decide nothing), i.e. what ``fpc_verify.recheck.recheck`` loads.
+
+How it is counted (the lead's decision, issue 10): the target "at most 4,000 lines of package
+code" is measured in CODE lines, cloc's definition: no blank lines, no comment lines, no
+docstring lines (``code_only`` below), because those are not code a certificate rests on.
+Physical lines are printed too and ratcheted as a second budget. Both budgets are the measured
+value plus a small margin, so the trusted base cannot grow unnoticed.
+
+The target is asserted on the SCARA spring certificate (the one :func:`certificate` builds):
+it is the paper's own example and the certificate that exercises every step of a recheck
+(constants and their witnesses, eps and the SDP's Sylvester check, the equilibrium's Krawczyk
+box, all conditions, Proposition 1 and the end-to-end statement 1'). The wall-frame certificate
+(robots/scara_wall.toml: Proposition 1'' instead of 1', a plane) and the UR5 spring certificate
+(robots/ur5_3_spring.toml: a URDF robot, 3 joints, the serial-chain model) load more, lazily,
+for what only they need; their counts are printed and held to their own budgets.
+
+The target is not reached yet: :func:`test_spring_recheck_within_the_target` is a strict
+``xfail`` (it fails as soon as the target is met, so that the marker is removed then).
 """
 
 from __future__ import annotations
@@ -30,17 +45,20 @@ from .conftest import ROBOTS
 PKG = ROBOTS.parent / "fpc_verify"
 BANNED = ("cvxpy", "clarabel", "scipy", "numba", "matplotlib", "jinja2")
 UNTRUSTED = ("fpc_verify.search", "fpc_verify.sim", "fpc_verify.report", "fpc_verify.cli")
-#: Lines of package code a recheck may load. Issue 10 asks for 4,000. The cut of issue 10's
-#: leftovers (kernel/gsf.py instead of the whole saturation checker, paper/certificate.py split
-#: from certify.py, model.chain only for serial chains, the float/user-expression half of
-#: model/saturation.py and the corrections logic not loaded) brought the SCARA spring recheck
-#: from 8,956 to 7,051 physical lines (about 4,950 code-only); what is left is executed by the
-#: re-derivation itself (scenario and robot loaders, expression parser, symbolic model, the
-#: kernel's witness re-checks, conditions). The statements of issue 11 (paper/statements.py,
-#: end_to_end.py, level_sets.py and the hooks) add about 1,100. TARGET is not reached: BUDGET
-#: stops growth.
+#: Code lines (cloc's "code") of package code a recheck may load: issue 10's target.
 TARGET = 4000
-BUDGET = 8300
+#: (code lines, physical lines) a recheck may load, per certificate: measured + a small margin.
+#: Issue 10's first cut (kernel/gsf.py instead of the whole saturation checker,
+#: paper/certificate.py split from certify.py, ...) brought the spring recheck to 7,051
+#: physical lines; the statements of issue 11 added about 1,100 (8,248 physical = 5,795 code).
+#: This round moved out of the loaded modules what an accepted recheck never executes: the
+#: certificate writer (certificate_file.py), the wording of a rejected file
+#: (recheck_errors.py), the --set/--workspace parsing and wall-frame gain names
+#: (model/scenario_input.py), C/Jdot/the task model (3)/the numeric evaluators
+#: (model/symbolic.py; model/joint.py holds (1)), the world-frame and failure parts of the
+#: statements, the statement's failure sentences, the wall frame of the level sets, the
+#: bisection choice of lower_bound (kernel/split.py) and of the search (search/quality.py).
+BUDGETS = {"spring": (5150, 7400), "wall": (5400, 7700), "ur5": (6150, 8750)}
 
 BLOCKER = """
 import importlib.abc, sys
@@ -153,18 +171,37 @@ def certificate(tmp_path_factory):
     return path
 
 
-def test_recheck_without_solvers_and_within_the_line_budget(certificate, tmp_path):
-    site = tmp_path / "site"
-    site.mkdir()
-    (site / "sitecustomize.py").write_text(BLOCKER.format(banned=BANNED))
+def _written(tmp_path_factory, scenario: str, *files: str):
+    """A certificate as ``certify-gains SCENARIO --out`` writes it, on copies of the files."""
+    import shutil
+
+    from fpc_verify.cli import certify_gains
+
+    d = tmp_path_factory.mktemp(scenario.split(".")[0])
+    for name in (scenario, *files):
+        shutil.copy(ROBOTS / name, d / name)
+    path = d / "cert.json"
+    assert certify_gains([str(d / scenario), "--samples", "300", "--out", str(path)]) in (0, 1)
+    return path
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    d = tmp_path_factory.mktemp("site")
+    (d / "sitecustomize.py").write_text(BLOCKER.format(banned=BANNED))
+    return d
+
+
+def _measure(path: Path, site: Path) -> dict:
+    """Recheck ``path`` in a subprocess without solvers; what it loaded, in code/physical lines."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(site), str(PKG.parent), env.get("PYTHONPATH", "")])
-    code = PROBE.format(banned=BANNED, untrusted=UNTRUSTED)
     # the blocker works: scipy cannot be imported in such a process
     r = subprocess.run([sys.executable, "-c", "import scipy"], env=env, capture_output=True)
     assert r.returncode != 0 and b"blocked" in r.stderr
+    code = PROBE.format(banned=BANNED, untrusted=UNTRUSTED)
     r = subprocess.run(
-        [sys.executable, "-c", code, str(certificate)],
+        [sys.executable, "-c", code, str(path)],
         env=env,
         capture_output=True,
         text=True,
@@ -176,8 +213,39 @@ def test_recheck_without_solvers_and_within_the_line_budget(certificate, tmp_pat
     assert res["code"] == 0, r.stdout + r.stderr
     assert res["leaked"] == []
     assert res["untrusted"] == []
-    total, only = sum(res["lines"].values()), sum(res["code_only"].values())
-    top = sorted(res["lines"].items(), key=lambda kv: -kv[1])[:8]
-    print(f"recheck loads {total} physical lines of package code ({only} code-only)")
-    assert total <= BUDGET, f"recheck loads {total} lines ({only} code-only); largest: {top}"
-    assert TARGET <= BUDGET
+    res["total"], res["only"] = sum(res["lines"].values()), sum(res["code_only"].values())
+    res["top"] = sorted(res["code_only"].items(), key=lambda kv: -kv[1])[:8]
+    return res
+
+
+def _within_budget(kind: str, res: dict) -> None:
+    code_budget, phys_budget = BUDGETS[kind]
+    only, total = res["only"], res["total"]
+    print(f"{kind}: recheck loads {only} code lines ({total} physical) of package code")
+    assert only <= code_budget, f"{kind}: {only} code lines > {code_budget}; largest {res['top']}"
+    assert total <= phys_budget, f"{kind}: {total} physical lines > {phys_budget}"
+
+
+@pytest.fixture(scope="module")
+def spring_measured(certificate, site):
+    return _measure(certificate, site)
+
+
+def test_recheck_without_solvers_and_within_the_line_budget(spring_measured):
+    _within_budget("spring", spring_measured)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 10's target of 4,000 code lines is not reached")
+def test_spring_recheck_within_the_target(spring_measured):
+    assert spring_measured["only"] <= TARGET, f"{spring_measured['only']} code lines"
+
+
+def test_wall_frame_recheck_within_its_budget(tmp_path_factory, site):
+    _within_budget(
+        "wall", _measure(_written(tmp_path_factory, "scara_wall.toml", "scara.toml"), site)
+    )
+
+
+def test_ur5_spring_recheck_within_its_budget(tmp_path_factory, site):
+    path = _written(tmp_path_factory, "ur5_3_spring.toml", "ur5_3.toml", "ur5.urdf")
+    _within_budget("ur5", _measure(path, site))
