@@ -132,7 +132,9 @@ def _check_coefficients(e: sp.Expr, source: str, field: str, shown: str) -> None
     for p in e.atoms(sp.Pow):
         ex = p.exp
         if ex.is_Number and abs(ex) > MAX_EXPONENT:
-            raise exceeded(source, field, f"exponent {ex} in {shown}", "max_exponent")
+            raise exceeded(
+                source, field, f"exponent {clip(str(ex), 40)} in {shown}", "max_exponent"
+            )
 
 
 class _Parser:
@@ -234,7 +236,12 @@ class _Parser:
                 _check_number(exponent, self.source, self.field, "an exponent")
                 if abs(exponent) > MAX_EXPONENT:
                     # sympy would evaluate e.g. 10**10**10 exactly and never return
-                    raise exceeded(self.source, self.field, f"exponent {exponent}", "max_exponent")
+                    raise exceeded(
+                        self.source,
+                        self.field,
+                        f"exponent {clip(str(exponent), 40)}",
+                        "max_exponent",
+                    )
                 if base.is_number:
                     self._check_power_size(base, exponent)
                 if base.is_zero and exponent.is_negative:
