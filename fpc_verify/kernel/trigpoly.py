@@ -10,7 +10,6 @@ semidefiniteness of rational matrices is decided by an exact LDL^T.
 
 from __future__ import annotations
 
-import itertools
 import math
 from fractions import Fraction
 
@@ -98,32 +97,6 @@ def _add(a: Poly, b: Poly, s=1) -> Poly:
     for m, c in b.items():
         out[m] = out.get(m, fmpq(0)) + c * s
     return {m: c for m, c in out.items() if c != 0}
-
-
-def monomials(n: int, degree: int) -> list[tuple[int, ...]]:
-    """Reduced monomials (c_i power <= 1) in (s_i, c_i) of total degree <= ``degree``."""
-    out = []
-    for e in itertools.product(*[range(degree + 1), range(2)] * n):
-        if sum(e) <= degree:
-            out.append(tuple(e))
-    return sorted(out, key=lambda m: (sum(m), m))
-
-
-def arcs(box) -> list[dict | None]:
-    """Per joint, a rational half-plane a c + b s >= gamma containing the arc [lo, hi]."""
-    out = []
-    for lo, hi in box:
-        if hi - lo >= 2 * math.pi:
-            out.append(None)
-            continue
-        m = (lo + hi) / 2
-        a, b = _q(round(math.cos(m) * 2**20) / 2**20), _q(round(math.sin(m) * 2**20) / 2**20)
-        A, Bb = exact_arb(Fraction(str(a))), exact_arb(Fraction(str(b)))
-        v = [A * arb(x).cos() + Bb * arb(x).sin() for x in (lo, hi)]
-        g = min(float(v[0].lower()), float(v[1].lower()))
-        gamma = _q(math.floor(g * 2**30) / 2**30)
-        out.append({"a": _qs(a), "b": _qs(b), "gamma": _qs(gamma)})
-    return out
 
 
 def arc_ok(arc: dict, lo: float, hi: float) -> bool:

@@ -196,18 +196,11 @@ def gain_balls(scenario) -> GainBalls:
     g, env = scenario.gains, scenario.environment
     bl = lambda v: [ball(x) for x in v]  # noqa: E731
     spm = lambda s: [rational_ball(f.sigma_prime_M) for f in s]  # noqa: E731
+    vals = [bl(getattr(g, k)) for k in ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E")]
     return GainBalls(
         scenario.m,
         scenario.robot.n,
-        bl(g.K_P),
-        bl(g.K_F),
-        bl(g.K_D),
-        bl(g.A),
-        bl(g.B),
-        bl(g.M_P),
-        bl(g.M_F),
-        bl(g.M_D),
-        bl(g.M_E),
+        *vals,
         [rational_ball(t) for t in scenario.robot.T],
         bl(env.K_e) if env.kind == "spring" else None,
         spm(saturations(g, "F")),

@@ -12,7 +12,7 @@ rules.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import sympy as sp
 from flint import arb
@@ -198,50 +198,22 @@ def _a1(scenario, iv, att, proved):
     detail = ", ".join(
         f"T_{k + 1} = {float(scenario.robot.T[k]):g} vs B_g{k + 1} <= {r.rhs:.6g}" for k, r in rows
     )
-    return Condition(
-        "A1",
-        "Assumption 1: T_i > B_gi",
-        c.lhs,
-        c.rhs,
-        c.margin,
-        c.margin_upper,
-        status == PROVED,
-        status,
-        detail,
-        "both",
-    )
+    title = "Assumption 1: T_i > B_gi"
+    return replace(c, title=title, holds=status == PROVED, status=status, evidence=detail)
 
 
 def _a2(env):
+    title = "Assumption 2: K_e diagonal positive definite"
     if env.kind == "spring":
         k = min(env.K_e)
-        return Condition(
-            "A2",
-            "Assumption 2: K_e diagonal positive definite",
-            k,
-            0.0,
-            k,
-            k,
-            True,
-            PROVED,
-            f"spring (4): K_e = diag{list(env.K_e)} N/m, all entries > 0",
-            "prop1",
-        )
-    K = env.stiffness_matrix()
-    return Condition(
-        "A2",
-        "Assumption 2: K_e diagonal positive definite",
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        False,
-        REFUTED,
-        f"plane contact: K_e = k n n^T = {[[round(v, 3) + 0.0 for v in r] for r in K]} N/m "
-        "is rank one (eigenvalues 0 and k), not diagonal positive definite; "
-        "Proposition 1 assumes the spring (4)",
-        "prop1",
+        ev = f"spring (4): K_e = diag{list(env.K_e)} N/m, all entries > 0"
+        return Condition("A2", title, k, 0.0, k, k, True, PROVED, ev, "prop1")
+    K = [[round(v, 3) + 0.0 for v in r] for r in env.stiffness_matrix()]
+    ev = (
+        f"plane contact: K_e = k n n^T = {K} N/m is rank one (eigenvalues 0 and k), not "
+        "diagonal positive definite; Proposition 1 assumes the spring (4)"
     )
+    return Condition("A2", title, 0.0, 0.0, 0.0, 0.0, False, REFUTED, ev, "prop1")
 
 
 def _a3(scenario, fr):
@@ -269,18 +241,7 @@ def _a3(scenario, fr):
         f"the linear range {thr[j]:g} N of s_e{'' if env.force_bound is None else ' / bound (5)'}"
         "; (14) assumes the controller's force term equals f_e"
     )
-    return Condition(
-        "A3",
-        "|f_ej| <= L_Ej on W (s_e linear, so (14) holds)",
-        c.lhs,
-        c.rhs,
-        c.margin,
-        c.margin_upper,
-        c.holds,
-        c.status,
-        ev,
-        "prop1",
-    )
+    return replace(c, title="|f_ej| <= L_Ej on W (s_e linear, so (14) holds)", evidence=ev)
 
 
 def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, eq, fr):
@@ -333,7 +294,7 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
             f"{[round(h, 4) for h in hint_b]} or k_Dj < beta_d f_m ~ "
             f"{mid_float(bd) * mid_float(fm_a):.4g}"
         )
-        c25 = Condition(**{**c25.__dict__, "evidence": ev25})
+        c25 = replace(c25, evidence=ev25)
     conds.append(c25)
     conds.append(
         make(
@@ -364,37 +325,19 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
             )
         )
         if sdp is not None:
-            e = sdp.eps
+            e, sup = sdp.eps, None if sdp.eps_sup is None else sdp.eps_sup.upper
+            holds = sdp.status == PROVED and ok(CONSTANTS_OF["(18')"])
+            title = "(18'): single-matrix bounds proved at some eps > 0"
             conds.append(
-                Condition(
-                    "(18')",
-                    "(18'): single-matrix bounds proved at some eps > 0",
-                    e,
-                    0.0,
-                    e,
-                    None if sdp.eps_sup is None else sdp.eps_sup.upper,
-                    sdp.status == PROVED and ok(CONSTANTS_OF["(18')"]),
-                    sdp.status,
-                    sdp.evidence,
-                    "prop1",
-                )
+                Condition("(18')", title, e, 0.0, e, sup, holds, sdp.status, sdp.evidence, "prop1")
             )
         else:
             not_eval.append("(18'): the single-matrix SDP needs every sound constant")
         if eq is not None:
+            title, mg = "(17): the equilibrium exists, is unique in x, and lies inside W", eq.margin
+            holds = eq.status == PROVED
             conds.append(
-                Condition(
-                    "(17)",
-                    "(17): the equilibrium exists, is unique in x, and lies inside W",
-                    eq.margin,
-                    0.0,
-                    eq.margin,
-                    eq.margin,
-                    eq.status == PROVED,
-                    eq.status,
-                    eq.evidence,
-                    "prop1",
-                )
+                Condition("(17)", title, mg, 0.0, mg, mg, holds, eq.status, eq.evidence, "prop1")
             )
     else:
         not_eval += [
@@ -424,28 +367,21 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     )
     if not c41.holds and Q_att.get("u_M") is not None:
         scale = mid_float(Q_att["u_M"]) / mid_float(Q_att["lhs_41"])
-        c41 = Condition(
-            **{
-                **c41.__dict__,
-                "evidence": ev41 + f"; it would hold with every M "
-                f"scaled by c < u_M / lhs ~ {scale:.4g}",
-            }
+        c41 = replace(
+            c41,
+            evidence=f"{ev41}; it would hold with every M scaled by c < u_M / lhs ~ {scale:.4g}",
         )
     conds.append(c41)
-    a4 = Condition(
-        "A4",
-        "Assumption 4 as (14) uses it: no actuator saturation, f_x = u_x",
-        c41.lhs,
-        c41.rhs,
-        c41.margin,
-        c41.margin_upper,
-        c41.holds,
-        PROVED if c41.holds else NOT_REFUTED,
-        "follows from (41) (with W, A1)"
+    a4 = replace(
+        c41,
+        id="A4",
+        title="Assumption 4 as (14) uses it: no actuator saturation, f_x = u_x",
+        status=PROVED if c41.holds else NOT_REFUTED,
+        evidence="follows from (41) (with W, A1)"
         if c41.holds
         else "(41) does not hold, so nothing proves the torques stay unsaturated "
         "(they may or may not saturate: (41) is only sufficient, Remark 2)",
-        "prop1",
+        result="prop1",
     )
     conds.append(a4)
     return conds, not_eval, kappa_min

@@ -29,12 +29,11 @@ from fpc_verify.kernel.trigpoly import (
     _mul,
     _q,
     _qs,
-    arcs,
     ldl_psd,
-    monomials,
     nf,
 )
 from fpc_verify.model.robot import Robot
+from fpc_verify.search.sos_basis import arcs, monomials
 
 
 def propose(robot: Robot, claim: str, box, degree: int = 1, max_gram: int = 60):
