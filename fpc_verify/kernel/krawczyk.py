@@ -22,7 +22,7 @@ from flint import arb
 
 from fpc_verify.kernel.arb import ball, gsf_arb, interval
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
-from fpc_verify.model.saturation import make_saturation
+from fpc_verify.model.saturation import term_saturations
 
 
 @dataclass(frozen=True)
@@ -54,13 +54,7 @@ class Equilibrium:
 
 def saturation_pair(gains, j: int):
     """(sigma_Fj, sigma_Pj) of a gain set, from the saturations' one definition."""
-    sF = make_saturation(
-        gains.saturation["F"], gains.M_F[j], None if gains.L_F is None else gains.L_F[j]
-    )
-    sP = make_saturation(
-        gains.saturation["P"], gains.M_P[j], None if gains.L_P is None else gains.L_P[j]
-    )
-    return sF, sP
+    return term_saturations(gains, "F")[j], term_saturations(gains, "P")[j]
 
 
 def ball_phi(scenario, j: int):
@@ -130,29 +124,15 @@ def verify(
     xl, xu = tuple(float(v) for v in a), tuple(float(v) for v in b)
     where = f"x* in {_fmt(xl)}..{_fmt(xu)} (phi_j changes sign, ball arithmetic)"
     if not all(signs):
-        return Equilibrium.unproved(
-            NOT_REFUTED,
-            xl,
-            xu,
-            unique,
-            radius,
-            f"no certified sign change of phi_j (17) in {_fmt(xl)}..{_fmt(xu)}",
-        )
+        ev = f"no certified sign change of phi_j (17) in {_fmt(xl)}..{_fmt(xu)}"
+        return Equilibrium.unproved(NOT_REFUTED, xl, xu, unique, radius, ev)
     if q_star is None or radius is None:
-        return Equilibrium.unproved(
-            NOT_REFUTED, xl, xu, unique, radius, where + "; no q* in W found"
-        )
+        ev = where + "; no q* in W found"
+        return Equilibrium.unproved(NOT_REFUTED, xl, xu, unique, radius, ev)
     X = [interval(lo, hi) for lo, hi in zip(a, b, strict=True)]
     if not krawczyk(kin, X, list(q_star), radius):
-        return Equilibrium.unproved(
-            NOT_REFUTED,
-            xl,
-            xu,
-            unique,
-            radius,
-            where + f"; Krawczyk test failed at q~ = {_fmt(q_star)}",
-            q_star=q_star,
-        )
+        ev = where + f"; Krawczyk test failed at q~ = {_fmt(q_star)}"
+        return Equilibrium.unproved(NOT_REFUTED, xl, xu, unique, radius, ev, q_star=q_star)
     ql = tuple(v - radius for v in q_star)
     qu = tuple(v + radius for v in q_star)
     margin = min(
@@ -176,15 +156,11 @@ def verify(
 
 def outside_workspace(a, b) -> Equilibrium:
     """The refutation when the box holding x* misses every enclosure of x(W)."""
-    return Equilibrium.unproved(
-        REFUTED,
-        tuple(a),
-        tuple(b),
-        True,
-        None,
+    ev = (
         f"x* in {_fmt(a)}..{_fmt(b)} lies outside every enclosure "
-        "of x(W): the equilibrium (17) is not in the workspace",
+        "of x(W): the equilibrium (17) is not in the workspace"
     )
+    return Equilibrium.unproved(REFUTED, tuple(a), tuple(b), True, None, ev)
 
 
 def recheck(scenario, image, stored: dict) -> Equilibrium:

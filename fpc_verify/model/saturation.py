@@ -201,3 +201,10 @@ def __getattr__(name: str):
 
         return getattr(saturation_forms, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def term_saturations(gains, term: str) -> list[GSF]:
+    """The saturations of term ``term`` (``"F"``, ``"P"``, ...) of a gain set, one per axis."""
+    M, L = getattr(gains, f"M_{term}"), getattr(gains, f"L_{term}")
+    kind = gains.saturation[term]
+    return [make_saturation(kind, M[j], None if L is None else L[j]) for j in range(len(M))]

@@ -37,7 +37,7 @@ from fpc_verify.kernel.arb import (
 )
 from fpc_verify.kernel.krawczyk import recheck as recheck_equilibrium
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED
-from fpc_verify.model.saturation import make_saturation
+from fpc_verify.model.saturation import term_saturations as saturations
 from fpc_verify.paper.conditions import Condition, conditions_for
 from fpc_verify.paper.env_range import WorkspaceImage, force_law
 from fpc_verify.paper.statement import statement
@@ -181,15 +181,6 @@ class GainBalls:
     k_e: list | None
     sp_F: list
     sp_P: list
-
-
-def saturations(gains, term: str) -> list:
-    M = getattr(gains, f"M_{term}")
-    L = getattr(gains, f"L_{term}")
-    return [
-        make_saturation(gains.saturation[term], M[j], None if L is None else L[j])
-        for j in range(len(M))
-    ]
 
 
 def gain_balls(scenario) -> GainBalls:
