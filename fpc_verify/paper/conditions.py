@@ -61,8 +61,19 @@ def _f(a: arb | None, side: str) -> float | None:
     return lo_float(a) if side == "lo" else hi_float(a)
 
 
-def make(cid, title, result, lhs_iv, rhs_iv, lhs_att, rhs_att, inputs_proved, evidence):
-    """A "lhs > rhs" condition from enclosures (``*_iv``, may be None) and attained values."""
+#: Titles of the "lhs > rhs" conditions built by :func:`make`.
+TITLES = {
+    "W": "|det J| >= detJ_min > 0 on W: (3) and g_x defined",
+    "(25)": "(25): beta_d > kappa / f_m",
+    "(25')": "(25'): beta_d > kappa / (4 f_m), single-matrix form of (36)",
+    "(18)": "(18): eps_M = min(eps_1..eps_4) > 0 admits an eps",
+    "(41)": "(41): sqrt(sum (M_F + M_P + M_D + M_E)^2) < u_M",
+}
+
+
+def make(cid, result, lhs, rhs, inputs_proved, evidence):
+    """A "lhs > rhs" condition; ``lhs``, ``rhs`` are (enclosure or None, attained value) pairs."""
+    (lhs_iv, lhs_att), (rhs_iv, rhs_att), title = lhs, rhs, TITLES.get(cid, "")
     m_iv = None if lhs_iv is None or rhs_iv is None else lhs_iv - rhs_iv
     m_att = None if lhs_att is None or rhs_att is None else lhs_att - rhs_att
     holds = bool(inputs_proved and m_iv is not None and m_iv > 0)
@@ -183,7 +194,7 @@ def _a1(scenario, iv, att, proved):
     rows, best = [], None
     for i in range(n):
         k = f"B_g{i + 1}"
-        c = make("A1", "", "both", T[i], iv.get(k), T[i], att.get(k), proved.get(k, False), "")
+        c = make("A1", "both", (T[i], T[i]), (iv.get(k), att.get(k)), proved.get(k, False), "")
         rows.append((i, c))
         if best is None or (c.margin_upper or math.inf) < (best[1].margin_upper or math.inf):
             best = (i, c)
@@ -224,17 +235,8 @@ def _a3(scenario, fr):
         thr = [min(a, b) for a, b in zip(thr, env.force_bound, strict=True)]
     worst = min(range(len(thr)), key=lambda j: thr[j] - fr.upper[j])
     j = worst
-    c = make(
-        "A3",
-        "",
-        "prop1",
-        ball(thr[j]),
-        arb(fr.upper[j]),
-        ball(thr[j]),
-        arb(fr.attained[j]),
-        True,
-        "",
-    )
+    lin_j, sup_j = (ball(thr[j]), ball(thr[j])), (arb(fr.upper[j]), arb(fr.attained[j]))
+    c = make("A3", "prop1", lin_j, sup_j, True, "")
     ev = (
         f"sup_W |f_e{j + 1}| in [{fr.attained[j]:.6g}, {fr.upper[j]:.6g}] N "
         f"({fr.boxes} sub-boxes, witness q = {[round(v, 6) for v in fr.witness[j]]} rad) vs "
@@ -250,19 +252,10 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     conds, not_eval = [], []
     Qi = Q_iv
     ok = lambda names: all(proved.get(k, False) for k in names)  # noqa: E731
-    conds.append(
-        make(
-            "W",
-            "|det J| >= detJ_min > 0 on W: (3) and g_x defined",
-            "both",
-            iv.get("detJ_min"),
-            arb(0),
-            att.get("detJ_min"),
-            arb(0),
-            proved.get("detJ_min", False),
-            "no singular configuration in the workspace",
-        )
-    )
+    zero = (arb(0), arb(0))
+    det = (iv.get("detJ_min"), att.get("detJ_min"))
+    ev = "no singular configuration in the workspace"
+    conds.append(make("W", "both", det, zero, proved.get("detJ_min", False), ev))
     conds.append(_a1(scenario, iv, att, proved))
     conds.append(_a2(env))
     conds.append(_a3(scenario, fr))
@@ -277,17 +270,7 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
         f"beta_d = min a_j/b_j = {mid_float(bd):.6g}, kappa / f_m with f_m in "
         f"[{_f(fm_i, 'lo')}, {mid_float(fm_a):.6g}]"
     )
-    c25 = make(
-        "(25)",
-        "(25): beta_d > kappa / f_m",
-        "prop1",
-        bd,
-        r25_i,
-        bd,
-        kappa / fm_a,
-        ok(CONSTANTS_OF["(25)"]),
-        ev25,
-    )
+    c25 = make("(25)", "prop1", (bd, bd), (r25_i, kappa / fm_a), ok(CONSTANTS_OF["(25)"]), ev25)
     if not c25.holds:
         ev25 += (
             f"; it would hold with b_j < a_j f_m / kappa ~ "
@@ -296,34 +279,13 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
         )
         c25 = replace(c25, evidence=ev25)
     conds.append(c25)
-    conds.append(
-        make(
-            "(25')",
-            "(25'): beta_d > kappa / (4 f_m), single-matrix form of (36)",
-            "prop1",
-            bd,
-            None if fm_i is None else kappa / (4 * fm_i),
-            bd,
-            kappa / (4 * fm_a),
-            ok(CONSTANTS_OF["(25')"]),
-            "needed and sufficient for Q(eps) > 0 at small eps (certify_sdp)",
-        )
-    )
+    r25p = (None if fm_i is None else kappa / (4 * fm_i), kappa / (4 * fm_a))
+    ev = "needed and sufficient for Q(eps) > 0 at small eps (certify_sdp)"
+    conds.append(make("(25')", "prop1", (bd, bd), r25p, ok(CONSTANTS_OF["(25')"]), ev))
     if env.kind == "spring":
-        conds.append(
-            make(
-                "(18)",
-                "(18): eps_M = min(eps_1..eps_4) > 0 admits an eps",
-                "prop1",
-                Qi.get("eps_M"),
-                arb(0),
-                Q_att.get("eps_M"),
-                arb(0),
-                ok(CONSTANTS_OF["(18)"]),
-                f"eps_M in [{_f(Qi.get('eps_M'), 'lo')}, {_f(Qi.get('eps_M'), 'hi')}]"
-                " (sign set by eps_3, i.e. by (25))",
-            )
-        )
+        eps = (Qi.get("eps_M"), Q_att.get("eps_M"))
+        ev = f"eps_M in [{_f(eps[0], 'lo')}, {_f(eps[0], 'hi')}] (sign set by eps_3, i.e. by (25))"
+        conds.append(make("(18)", "prop1", eps, zero, ok(CONSTANTS_OF["(18)"]), ev))
         if sdp is not None:
             e, sup = sdp.eps, None if sdp.eps_sup is None else sdp.eps_sup.upper
             holds = sdp.status == PROVED and ok(CONSTANTS_OF["(18')"])
@@ -354,17 +316,7 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
         f"sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2) = {mid_float(Q_att['lhs_41']):.6g}; "
         "M_E bounds the controller's force term s_e (Assumption 3 in the paper's reading)"
     )
-    c41 = make(
-        "(41)",
-        "(41): sqrt(sum (M_F + M_P + M_D + M_E)^2) < u_M",
-        "sec4",
-        u_i,
-        l_i,
-        Q_att.get("u_M"),
-        Q_att["lhs_41"],
-        ok41,
-        ev41,
-    )
+    c41 = make("(41)", "sec4", (u_i, Q_att.get("u_M")), (l_i, Q_att["lhs_41"]), ok41, ev41)
     if not c41.holds and Q_att.get("u_M") is not None:
         scale = mid_float(Q_att["u_M"]) / mid_float(Q_att["lhs_41"])
         c41 = replace(
