@@ -29,7 +29,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import sympy as sp
 from flint import arb, ctx
 
 from fpc_verify.kernel.arb import ball, hi_float, lo_float
@@ -93,16 +92,6 @@ def _enc(a: arb) -> tuple[float, float]:
     return (float(lo_float(a)), float(hi_float(a)))
 
 
-def _det_nonzero(robot, box) -> tuple[str, str]:
-    from fpc_verify.model.symbolic import JointModel, TaskModel
-    from fpc_verify.paper.robot_checks import prove_nonzero
-
-    sub = robot.substituted()
-    tm = TaskModel(JointModel(sub))
-    status, evidence, _ = prove_nonzero(sp.expand(tm.detJ), list(sub.q), box)
-    return status, evidence
-
-
 def check_41(gains, m: int, u_M) -> tuple[str, str, float, float | None]:
     """(41) in ball arithmetic: sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2) < u_M.
 
@@ -124,16 +113,6 @@ def check_41(gains, m: int, u_M) -> tuple[str, str, float, float | None]:
     if hi is not None and lhs > arb(hi):
         return REFUTED, f"(41): {lo_float(lhs):.6g} N > u_M (u_M <= {hi:.6g} N)", lhs_hi, lo
     return NOT_REFUTED, f"(41): {lhs_hi:.6g} N, not below u_M >= {lo:.6g} N", lhs_hi, lo
-
-
-def _q_star_search(sc, x_star, guesses):
-    from fpc_verify.paper.local_stability import locate_q_star  # Newton, then Krawczyk
-
-    for guess in guesses:
-        found = locate_q_star(sc, x_star, guess)
-        if found is not None:
-            return found
-    return None
 
 
 def _q_star_given(sc, x_star, witness):
@@ -196,7 +175,11 @@ def evaluate(
         st41, ev41, lhs_41, u_lo = check_41(sc.gains, sc.m, u_M_lower)
         checks["(41)"] = st41
         ev.append(ev41)
-        st, why = det_J if det_J is not None else _det_nonzero(sc.robot, W)
+        if det_J is None:  # not decided by the certificate: proved here by subdivision
+            from fpc_verify.paper.end_to_end_search import det_nonzero
+
+            det_J = det_nonzero(sc.robot, W)
+        st, why = det_J
         checks["det J != 0 on W"] = st
         ev.append(f"det J on W: {st}: {why}")
         zs = [ax.root(-50.0, 50.0) for ax in axes]
@@ -213,7 +196,9 @@ def evaluate(
         if witness is not None:
             found = _q_star_given(sc, x_star, witness)
         elif search:
-            found = _q_star_search(sc, x_star, guesses)
+            from fpc_verify.paper.end_to_end_search import q_star_search
+
+            found = q_star_search(sc, x_star, guesses)
         else:
             found = None
         inside = False
@@ -238,18 +223,12 @@ def evaluate(
             f"({', '.join(f'{np.rad2deg(v):.4g}' for v in level.where)}) deg on {level.face})"
         )
         obstructions = ()
-        if not below and search:
-            from fpc_verify.paper.equilibrium import _FloatKinematics
-            from fpc_verify.search.obstructions import critical_points
+        if not below and search:  # untrusted: printed as reasons, never a verdict
+            from fpc_verify.paper.end_to_end_search import obstructions_of
 
-            Rf = [[float(v.mid()) for v in row] for row in R]
-            qs = [0.5 * (a + b_) for a, b_ in q_star] if q_star else list(guesses[0])
-            # a grid of starts: 6 x 6 for two joints, 3^3 for three, 2^n beyond
-            starts = min(obstruction_starts, max(2, round(32 ** (1 / len(W)))))
-            obs = critical_points(
-                axes, Rf, _FloatKinematics(sc.robot), z_pt, zs, W, qs, starts=starts, below=V0
+            obstructions = obstructions_of(
+                sc, axes, R, z_pt, zs, W, q_star, guesses, V0, obstruction_starts
             )
-            obstructions = tuple(o.to_dict() for o in obs)
     good = all(checks[k] == PROVED for k in checks)
     # A failed sufficient condition is no counterexample: the statement is then not proved.
     status = CITED if good else NOT_REFUTED

@@ -1,0 +1,48 @@
+"""The searches of the end-to-end statement (certify only; a recheck re-verifies stored boxes).
+
+q* by Newton then Krawczyk, det J != 0 on W by subdivision when the certificate has not proved
+it, and the obstructions (critical points of the storage below V(0)): untrusted output that is
+printed as reasons and never decides a verdict. Imported by
+:func:`fpc_verify.paper.end_to_end.evaluate` only when it searches.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+
+def det_nonzero(robot, box) -> tuple[str, str]:
+    """(status, evidence) of det J != 0 on ``box``, proved by subdivision of the task model."""
+    from fpc_verify.model.symbolic import JointModel, TaskModel
+    from fpc_verify.paper.robot_checks import prove_nonzero
+
+    sub = robot.substituted()
+    tm = TaskModel(JointModel(sub))
+    status, evidence, _ = prove_nonzero(sp.expand(tm.detJ), list(sub.q), box)
+    return status, evidence
+
+
+def q_star_search(sc, x_star, guesses):
+    """A Krawczyk box (q~, r) of a preimage of x* from the first guess that converges, or None."""
+    from fpc_verify.paper.local_stability import locate_q_star  # Newton, then Krawczyk
+
+    for guess in guesses:
+        found = locate_q_star(sc, x_star, guess)
+        if found is not None:
+            return found
+    return None
+
+
+def obstructions_of(sc, axes, R, z_pt, zs, W, q_star, guesses, V0, starts) -> tuple[dict, ...]:
+    """Critical points of U(z(q)) in W other than q*, with storage below V(0) (a search)."""
+    from fpc_verify.paper.equilibrium import _FloatKinematics
+    from fpc_verify.search.obstructions import critical_points
+
+    Rf = [[float(v.mid()) for v in row] for row in R]
+    qs = [0.5 * (a + b_) for a, b_ in q_star] if q_star else list(guesses[0])
+    # a grid of starts: 6 x 6 for two joints, 3^3 for three, 2^n beyond
+    starts = min(starts, max(2, round(32 ** (1 / len(W)))))
+    obs = critical_points(
+        axes, Rf, _FloatKinematics(sc.robot), z_pt, zs, W, qs, starts=starts, below=V0
+    )
+    return tuple(o.to_dict() for o in obs)
