@@ -149,15 +149,8 @@ def closed_forms(c: dict, c_attained: dict | None = None):
             c0 = ca["kappa"] * ca["beta_d"] * ca["f_m"] - ca["kappa"] ** 2 / 4
             if c0 <= 0:
                 status, why = REFUTED, "refuted at the attained constants"
-        return SdpResult(
-            status,
-            None,
-            None,
-            None,
-            None,
-            None,
-            f"Q(eps) > 0 for small eps needs beta_d f_m > kappa/4 (25'): {why}",
-        )
+        ev = f"Q(eps) > 0 for small eps needs beta_d f_m > kappa/4 (25'): {why}"
+        return SdpResult(status, None, None, None, None, None, ev)
     return Enclosure.of(e1.min(eQ)), Enclosure.of(eQ)
 
 
@@ -170,22 +163,10 @@ def recheck(c: dict, c_attained: dict | None, given: dict) -> SdpResult:
     eps_star = given.get("eps_solver")
     eps0, alpha = given.get("eps_M_sdp"), given.get("alpha")
     if eps0 is None or alpha is None:
-        return SdpResult(
-            NOT_REFUTED,
-            None,
-            None,
-            eps_star,
-            sup,
-            encQ,
-            _evidence(eps_star, "no candidate eps verified in ball arithmetic", sup),
-        )
+        ev = _evidence(eps_star, "no candidate eps verified in ball arithmetic", sup)
+        return SdpResult(NOT_REFUTED, None, None, eps_star, sup, encQ, ev)
     ok, ev = verify(float(eps0), float(alpha), c)
-    return SdpResult(
-        PROVED if ok else NOT_REFUTED,
-        eps0 if ok else None,
-        alpha if ok else None,
-        eps_star,
-        sup,
-        encQ,
-        _evidence(eps_star, ("verified: " if ok else "") + ev, sup),
-    )
+    ev = _evidence(eps_star, ("verified: " if ok else "") + ev, sup)
+    if not ok:
+        return SdpResult(NOT_REFUTED, None, None, eps_star, sup, encQ, ev)
+    return SdpResult(PROVED, eps0, alpha, eps_star, sup, encQ, ev)

@@ -86,34 +86,15 @@ def make(cid, result, lhs, rhs, inputs_proved, evidence):
     show_l = lhs_iv if lhs_iv is not None else lhs_att
     show_r = rhs_iv if rhs_iv is not None else rhs_att
     margin = _f(m_iv, "lo") if m_iv is not None else (None if m_att is None else mid_float(m_att))
-    return Condition(
-        cid,
-        title,
-        _f(show_l, "lo"),
-        _f(show_r, "hi"),
-        margin,
-        None if m_att is None else hi_float(m_att),
-        holds,
-        status,
-        evidence,
-        result,
-    )
+    upper = None if m_att is None else hi_float(m_att)
+    lhs, rhs = _f(show_l, "lo"), _f(show_r, "hi")
+    return Condition(cid, title, lhs, rhs, margin, upper, holds, status, evidence, result)
 
 
 def claim_condition(cid, title, result, claim: Claim, lhs=None, rhs=None):
     margin = None if lhs is None or rhs is None else lhs - rhs
-    return Condition(
-        cid,
-        title,
-        lhs,
-        rhs,
-        margin,
-        margin,
-        claim.status == PROVED,
-        claim.status,
-        claim.evidence,
-        result,
-    )
+    st = claim.status
+    return Condition(cid, title, lhs, rhs, margin, margin, st == PROVED, st, claim.evidence, result)
 
 
 def _shape_report(kind: str, M, L):
