@@ -311,3 +311,22 @@ def refuse_pitch_singularity(robot, box, source: str) -> None:
             f"and yaw are undefined and J is unbounded: {evidence}; shrink the workspace box or "
             "drop pitch from the task",
         )
+
+
+def chain_parts(form: str, top, urdf, q, types, symbols, values):
+    """x, H, g, F, T, task names, the chain's constant angles (as parameters) and cos^2(pitch)
+    (or None) of a robot file in the DH or URDF form; ``urdf`` is (its table, its joints)."""
+    from fpc_verify.model.robot import Parameter
+
+    if form == "dh":
+        from fpc_verify.model.dh import dh_model
+
+        x, H, g, F, T, names, R_tip, phases = dh_model(top.table("dh"), q, types, symbols, values)
+    else:
+        from fpc_verify.model.urdf import urdf_model
+
+        x, H, g, F, T, names, R_tip, phases = urdf_model(*urdf, q, symbols, values)
+    # constant angles of the chain (not rational multiples of pi) as exact parameters
+    params = [Parameter(s, v, "rad", "constant angle of the chain") for s, v in phases]
+    pitch_cos2 = pitch_cosine_squared(R_tip) if "pitch" in names else None
+    return x, H, g, F, T, names, params, pitch_cos2

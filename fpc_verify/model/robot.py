@@ -292,25 +292,13 @@ def load_robot(path: str | Path) -> Robot:
         T = _limits(dyn, n, types)
         if dyn.has("C"):
             C_given = _square(dyn, "C", n, symbols | {s.name: s for s in qd}, symmetric=False)
-    else:
-        if form == "dh":
-            from fpc_verify.model.dh import dh_model
+    else:  # a serial chain (DH or URDF): model/chain.py, loaded only for such robots
+        from fpc_verify.model.chain import chain_parts
 
-            x, H, g, F, T, task_names, R_tip, phases = dh_model(
-                top.table("dh"), q, types, symbols, values
-            )
-        else:
-            from fpc_verify.model.urdf import urdf_model
-
-            x, H, g, F, T, task_names, R_tip, phases = urdf_model(
-                urdf_tab, chain, q, symbols, values
-            )
-        # constant angles of the chain (not rational multiples of pi) as exact parameters
-        params += [Parameter(s, v, "rad", "constant angle of the chain") for s, v in phases]
-        if "pitch" in task_names:
-            from fpc_verify.model.chain import pitch_cosine_squared
-
-            pitch_cos2 = pitch_cosine_squared(R_tip)
+        urdf = (urdf_tab, chain) if form == "urdf" else None
+        parts = chain_parts(form, top, urdf, q, types, symbols, values)
+        x, H, g, F, T, task_names, phases, pitch_cos2 = parts
+        params += phases
 
     robot = Robot(
         name=meta.string("name"),
