@@ -58,10 +58,11 @@ TARGET = 4000
 #: (model/symbolic.py; model/joint.py holds (1)), the world-frame and failure parts of the
 #: statements, the statement's failure sentences, the wall frame of the level sets, the
 #: searches of the end-to-end statement (paper/end_to_end_search.py), the bisection choice of
-#: lower_bound (kernel/split.py) and of the search (search/quality.py, search/sos_basis.py);
-#: and merged what repeated (ten-field Condition constructors, two readers of a term's
-#: saturations). Spring: 5,795 -> 4,930 code lines, 8,248 -> 7,155 physical.
-BUDGETS = {"spring": (4970, 7210), "wall": (5200, 7510), "ur5": (5820, 8380)}
+#: lower_bound (kernel/split.py) and of the search (search/quality.py, search/sos_basis.py),
+#: the DH/URDF branch of the robot loader (model/chain.chain_parts); and merged what repeated
+#: (ten-field Condition and SdpResult constructors, two readers of a term's saturations).
+#: Spring: 5,795 -> 4,883 code lines, 8,248 -> 7,105 physical.
+BUDGETS = {"spring": (4920, 7160), "wall": (5150, 7460), "ur5": (5780, 8350)}
 
 BLOCKER = """
 import importlib.abc, sys
