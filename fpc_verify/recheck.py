@@ -169,14 +169,8 @@ def load(path: str | Path) -> dict:
     from fpc_verify.model import files  # the limits of issue 14
 
     src = str(path)
-    text = files.read_text_limited(path, "max_certificate_bytes")
-    files.check_digit_runs(text, src)
-    files.check_bracket_depth(text, src)
-    try:  # NaN/Infinity parse here so that _check_values can name their field
-        doc = json.loads(text)
-    except (ValueError, RecursionError) as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise InputError(src, "", f"malformed JSON: {msg[:120]}") from None
+    # NaN/Infinity are read here so that _check_values can name their field
+    doc = files.read_json_limited(path, "max_certificate_bytes", nan=True)
     _check_values(src, doc)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(src, "format", f"not a fpc-verify certificate (expected {FORMAT!r})")

@@ -156,18 +156,19 @@ def _reject_constant(name: str):
 
 
 def read_json_limited(
-    path: str | Path, limit_name: str = "max_certificate_bytes", what: str = ""
+    path: str | Path, limit_name: str = "max_certificate_bytes", what: str = "", nan: bool = False
 ) -> Any:
     """Parse a JSON file with the limits above: size, regular file, UTF-8, digits, nesting.
 
-    ``NaN``/``Infinity`` (which Python's ``json`` accepts) are refused: JSON has no such values.
+    ``NaN``/``Infinity`` (which Python's ``json`` accepts) are refused: JSON has no such values;
+    with ``nan`` they are read as floats, for a caller that names the field holding one.
     """
     src = str(path)
     text = read_text_limited(path, limit_name, what)
     check_digit_runs(text, src)
     check_bracket_depth(text, src, what)
     try:
-        doc = json.loads(text, parse_constant=_reject_constant)
+        doc = json.loads(text, parse_constant=None if nan else _reject_constant)
     except (ValueError, RecursionError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
         raise InputError(src, what, f"malformed JSON: {msg[:120]}") from None
