@@ -180,22 +180,15 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
             f"converges to x* = ({x}) m (q* = ({qs}) deg is a preimage of x* in W, unique in its "
             "Krawczyk box)"
         )
-        reasons = []
+        verdict, status, reasons = CERTIFIED, CITED, []
+        evidence = [*r.evidence, f"cited: {r.cites}"]
     else:
         text = f"Proposition {sid} does NOT certify these gains end to end from q(0)"
         from fpc_verify.paper.statements_reasons import failure_reasons  # only when it fails
 
-        reasons = pre + failure_reasons(r)
-    ent = entry(
-        sid,
-        CERTIFIED if ok else NOT_CERTIFIED,
-        CITED if ok else NOT_REFUTED,
-        text,
-        reasons,
-        [*r.evidence, f"cited: {r.cites}"] if ok else list(r.evidence),
-        ASSUMPTIONS[sid],
-        numbers,
-    )
+        verdict, status, reasons = NOT_CERTIFIED, NOT_REFUTED, pre + failure_reasons(r)
+        evidence = list(r.evidence)
+    ent = entry(sid, verdict, status, text, reasons, evidence, ASSUMPTIONS[sid], numbers)
     ent["checks"] = dict(r.checks)
     ent["level"] = r.level
     ent["witness"] = r.witness
