@@ -258,12 +258,8 @@ def recheck(path: str | Path) -> RecheckReport:
         # a bound that fails its re-check enters the recomputation as unproved
         used[name] = b if ok else {**b, "status": "not refuted", "witness": {}}
     try:
-        cert = certify(
-            scenario,
-            used,
-            sound=doc["sound"],
-            given={"sdp": doc["sdp"], "equilibrium": doc["equilibrium"]},
-        )
+        given = {"sdp": doc["sdp"], "equilibrium": doc["equilibrium"]}  # re-verified, not trusted
+        cert = certify(scenario, used, sound=doc["sound"], given=given)
         if doc.get("statements") is not None:  # issue 11: 1', 1'', local, in given mode
             from fpc_verify.paper.statements import attach_statements
 
