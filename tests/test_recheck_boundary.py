@@ -60,9 +60,9 @@ TARGET = 4000
 #: searches of the end-to-end statement (paper/end_to_end_search.py), the bisection choice of
 #: lower_bound (kernel/split.py) and of the search (search/quality.py, search/sos_basis.py),
 #: the DH/URDF branch of the robot loader (model/chain.chain_parts); and merged what repeated
-#: (ten-field Condition and SdpResult constructors, two readers of a term's saturations).
-#: Spring: 5,795 -> 4,883 code lines, 8,248 -> 7,105 physical.
-BUDGETS = {"spring": (4920, 7160), "wall": (5150, 7460), "ur5": (5780, 8350)}
+#: (ten-field Condition and SdpResult constructors, two readers of a term's saturations, two
+#: JSON readers). Spring: 5,795 -> 4,865 code lines, 8,248 -> 7,089 physical.
+BUDGETS = {"spring": (4900, 7140), "wall": (5130, 7440), "ur5": (5760, 8330)}
 
 BLOCKER = """
 import importlib.abc, sys
