@@ -37,7 +37,7 @@ from fpc_verify.kernel.arb import (
 )
 from fpc_verify.kernel.krawczyk import recheck as recheck_equilibrium
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED
-from fpc_verify.model.saturation import make_saturation
+from fpc_verify.model.saturation import term_saturations as saturations
 from fpc_verify.paper.conditions import Condition, conditions_for
 from fpc_verify.paper.env_range import WorkspaceImage, force_law
 from fpc_verify.paper.statement import statement
@@ -183,31 +183,15 @@ class GainBalls:
     sp_P: list
 
 
-def saturations(gains, term: str) -> list:
-    M = getattr(gains, f"M_{term}")
-    L = getattr(gains, f"L_{term}")
-    return [
-        make_saturation(gains.saturation[term], M[j], None if L is None else L[j])
-        for j in range(len(M))
-    ]
-
-
 def gain_balls(scenario) -> GainBalls:
     g, env = scenario.gains, scenario.environment
     bl = lambda v: [ball(x) for x in v]  # noqa: E731
     spm = lambda s: [rational_ball(f.sigma_prime_M) for f in s]  # noqa: E731
+    vals = [bl(getattr(g, k)) for k in ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E")]
     return GainBalls(
         scenario.m,
         scenario.robot.n,
-        bl(g.K_P),
-        bl(g.K_F),
-        bl(g.K_D),
-        bl(g.A),
-        bl(g.B),
-        bl(g.M_P),
-        bl(g.M_F),
-        bl(g.M_D),
-        bl(g.M_E),
+        *vals,
         [rational_ball(t) for t in scenario.robot.T],
         bl(env.K_e) if env.kind == "spring" else None,
         spm(saturations(g, "F")),

@@ -12,7 +12,7 @@ rules.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import sympy as sp
 from flint import arb
@@ -61,8 +61,19 @@ def _f(a: arb | None, side: str) -> float | None:
     return lo_float(a) if side == "lo" else hi_float(a)
 
 
-def make(cid, title, result, lhs_iv, rhs_iv, lhs_att, rhs_att, inputs_proved, evidence):
-    """A "lhs > rhs" condition from enclosures (``*_iv``, may be None) and attained values."""
+#: Titles of the "lhs > rhs" conditions built by :func:`make`.
+TITLES = {
+    "W": "|det J| >= detJ_min > 0 on W: (3) and g_x defined",
+    "(25)": "(25): beta_d > kappa / f_m",
+    "(25')": "(25'): beta_d > kappa / (4 f_m), single-matrix form of (36)",
+    "(18)": "(18): eps_M = min(eps_1..eps_4) > 0 admits an eps",
+    "(41)": "(41): sqrt(sum (M_F + M_P + M_D + M_E)^2) < u_M",
+}
+
+
+def make(cid, result, lhs, rhs, inputs_proved, evidence):
+    """A "lhs > rhs" condition; ``lhs``, ``rhs`` are (enclosure or None, attained value) pairs."""
+    (lhs_iv, lhs_att), (rhs_iv, rhs_att), title = lhs, rhs, TITLES.get(cid, "")
     m_iv = None if lhs_iv is None or rhs_iv is None else lhs_iv - rhs_iv
     m_att = None if lhs_att is None or rhs_att is None else lhs_att - rhs_att
     holds = bool(inputs_proved and m_iv is not None and m_iv > 0)
@@ -75,34 +86,15 @@ def make(cid, title, result, lhs_iv, rhs_iv, lhs_att, rhs_att, inputs_proved, ev
     show_l = lhs_iv if lhs_iv is not None else lhs_att
     show_r = rhs_iv if rhs_iv is not None else rhs_att
     margin = _f(m_iv, "lo") if m_iv is not None else (None if m_att is None else mid_float(m_att))
-    return Condition(
-        cid,
-        title,
-        _f(show_l, "lo"),
-        _f(show_r, "hi"),
-        margin,
-        None if m_att is None else hi_float(m_att),
-        holds,
-        status,
-        evidence,
-        result,
-    )
+    upper = None if m_att is None else hi_float(m_att)
+    lhs, rhs = _f(show_l, "lo"), _f(show_r, "hi")
+    return Condition(cid, title, lhs, rhs, margin, upper, holds, status, evidence, result)
 
 
 def claim_condition(cid, title, result, claim: Claim, lhs=None, rhs=None):
     margin = None if lhs is None or rhs is None else lhs - rhs
-    return Condition(
-        cid,
-        title,
-        lhs,
-        rhs,
-        margin,
-        margin,
-        claim.status == PROVED,
-        claim.status,
-        claim.evidence,
-        result,
-    )
+    st = claim.status
+    return Condition(cid, title, lhs, rhs, margin, margin, st == PROVED, st, claim.evidence, result)
 
 
 def _shape_report(kind: str, M, L):
@@ -183,7 +175,7 @@ def _a1(scenario, iv, att, proved):
     rows, best = [], None
     for i in range(n):
         k = f"B_g{i + 1}"
-        c = make("A1", "", "both", T[i], iv.get(k), T[i], att.get(k), proved.get(k, False), "")
+        c = make("A1", "both", (T[i], T[i]), (iv.get(k), att.get(k)), proved.get(k, False), "")
         rows.append((i, c))
         if best is None or (c.margin_upper or math.inf) < (best[1].margin_upper or math.inf):
             best = (i, c)
@@ -198,50 +190,22 @@ def _a1(scenario, iv, att, proved):
     detail = ", ".join(
         f"T_{k + 1} = {float(scenario.robot.T[k]):g} vs B_g{k + 1} <= {r.rhs:.6g}" for k, r in rows
     )
-    return Condition(
-        "A1",
-        "Assumption 1: T_i > B_gi",
-        c.lhs,
-        c.rhs,
-        c.margin,
-        c.margin_upper,
-        status == PROVED,
-        status,
-        detail,
-        "both",
-    )
+    title = "Assumption 1: T_i > B_gi"
+    return replace(c, title=title, holds=status == PROVED, status=status, evidence=detail)
 
 
 def _a2(env):
+    title = "Assumption 2: K_e diagonal positive definite"
     if env.kind == "spring":
         k = min(env.K_e)
-        return Condition(
-            "A2",
-            "Assumption 2: K_e diagonal positive definite",
-            k,
-            0.0,
-            k,
-            k,
-            True,
-            PROVED,
-            f"spring (4): K_e = diag{list(env.K_e)} N/m, all entries > 0",
-            "prop1",
-        )
-    K = env.stiffness_matrix()
-    return Condition(
-        "A2",
-        "Assumption 2: K_e diagonal positive definite",
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        False,
-        REFUTED,
-        f"plane contact: K_e = k n n^T = {[[round(v, 3) + 0.0 for v in r] for r in K]} N/m "
-        "is rank one (eigenvalues 0 and k), not diagonal positive definite; "
-        "Proposition 1 assumes the spring (4)",
-        "prop1",
+        ev = f"spring (4): K_e = diag{list(env.K_e)} N/m, all entries > 0"
+        return Condition("A2", title, k, 0.0, k, k, True, PROVED, ev, "prop1")
+    K = [[round(v, 3) + 0.0 for v in r] for r in env.stiffness_matrix()]
+    ev = (
+        f"plane contact: K_e = k n n^T = {K} N/m is rank one (eigenvalues 0 and k), not "
+        "diagonal positive definite; Proposition 1 assumes the spring (4)"
     )
+    return Condition("A2", title, 0.0, 0.0, 0.0, 0.0, False, REFUTED, ev, "prop1")
 
 
 def _a3(scenario, fr):
@@ -252,35 +216,15 @@ def _a3(scenario, fr):
         thr = [min(a, b) for a, b in zip(thr, env.force_bound, strict=True)]
     worst = min(range(len(thr)), key=lambda j: thr[j] - fr.upper[j])
     j = worst
-    c = make(
-        "A3",
-        "",
-        "prop1",
-        ball(thr[j]),
-        arb(fr.upper[j]),
-        ball(thr[j]),
-        arb(fr.attained[j]),
-        True,
-        "",
-    )
+    lin_j, sup_j = (ball(thr[j]), ball(thr[j])), (arb(fr.upper[j]), arb(fr.attained[j]))
+    c = make("A3", "prop1", lin_j, sup_j, True, "")
     ev = (
         f"sup_W |f_e{j + 1}| in [{fr.attained[j]:.6g}, {fr.upper[j]:.6g}] N "
         f"({fr.boxes} sub-boxes, witness q = {[round(v, 6) for v in fr.witness[j]]} rad) vs "
         f"the linear range {thr[j]:g} N of s_e{'' if env.force_bound is None else ' / bound (5)'}"
         "; (14) assumes the controller's force term equals f_e"
     )
-    return Condition(
-        "A3",
-        "|f_ej| <= L_Ej on W (s_e linear, so (14) holds)",
-        c.lhs,
-        c.rhs,
-        c.margin,
-        c.margin_upper,
-        c.holds,
-        c.status,
-        ev,
-        "prop1",
-    )
+    return replace(c, title="|f_ej| <= L_Ej on W (s_e linear, so (14) holds)", evidence=ev)
 
 
 def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, eq, fr):
@@ -289,19 +233,10 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     conds, not_eval = [], []
     Qi = Q_iv
     ok = lambda names: all(proved.get(k, False) for k in names)  # noqa: E731
-    conds.append(
-        make(
-            "W",
-            "|det J| >= detJ_min > 0 on W: (3) and g_x defined",
-            "both",
-            iv.get("detJ_min"),
-            arb(0),
-            att.get("detJ_min"),
-            arb(0),
-            proved.get("detJ_min", False),
-            "no singular configuration in the workspace",
-        )
-    )
+    zero = (arb(0), arb(0))
+    det = (iv.get("detJ_min"), att.get("detJ_min"))
+    ev = "no singular configuration in the workspace"
+    conds.append(make("W", "both", det, zero, proved.get("detJ_min", False), ev))
     conds.append(_a1(scenario, iv, att, proved))
     conds.append(_a2(env))
     conds.append(_a3(scenario, fr))
@@ -316,85 +251,36 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
         f"beta_d = min a_j/b_j = {mid_float(bd):.6g}, kappa / f_m with f_m in "
         f"[{_f(fm_i, 'lo')}, {mid_float(fm_a):.6g}]"
     )
-    c25 = make(
-        "(25)",
-        "(25): beta_d > kappa / f_m",
-        "prop1",
-        bd,
-        r25_i,
-        bd,
-        kappa / fm_a,
-        ok(CONSTANTS_OF["(25)"]),
-        ev25,
-    )
+    c25 = make("(25)", "prop1", (bd, bd), (r25_i, kappa / fm_a), ok(CONSTANTS_OF["(25)"]), ev25)
     if not c25.holds:
         ev25 += (
             f"; it would hold with b_j < a_j f_m / kappa ~ "
             f"{[round(h, 4) for h in hint_b]} or k_Dj < beta_d f_m ~ "
             f"{mid_float(bd) * mid_float(fm_a):.4g}"
         )
-        c25 = Condition(**{**c25.__dict__, "evidence": ev25})
+        c25 = replace(c25, evidence=ev25)
     conds.append(c25)
-    conds.append(
-        make(
-            "(25')",
-            "(25'): beta_d > kappa / (4 f_m), single-matrix form of (36)",
-            "prop1",
-            bd,
-            None if fm_i is None else kappa / (4 * fm_i),
-            bd,
-            kappa / (4 * fm_a),
-            ok(CONSTANTS_OF["(25')"]),
-            "needed and sufficient for Q(eps) > 0 at small eps (certify_sdp)",
-        )
-    )
+    r25p = (None if fm_i is None else kappa / (4 * fm_i), kappa / (4 * fm_a))
+    ev = "needed and sufficient for Q(eps) > 0 at small eps (certify_sdp)"
+    conds.append(make("(25')", "prop1", (bd, bd), r25p, ok(CONSTANTS_OF["(25')"]), ev))
     if env.kind == "spring":
-        conds.append(
-            make(
-                "(18)",
-                "(18): eps_M = min(eps_1..eps_4) > 0 admits an eps",
-                "prop1",
-                Qi.get("eps_M"),
-                arb(0),
-                Q_att.get("eps_M"),
-                arb(0),
-                ok(CONSTANTS_OF["(18)"]),
-                f"eps_M in [{_f(Qi.get('eps_M'), 'lo')}, {_f(Qi.get('eps_M'), 'hi')}]"
-                " (sign set by eps_3, i.e. by (25))",
-            )
-        )
+        eps = (Qi.get("eps_M"), Q_att.get("eps_M"))
+        ev = f"eps_M in [{_f(eps[0], 'lo')}, {_f(eps[0], 'hi')}] (sign set by eps_3, i.e. by (25))"
+        conds.append(make("(18)", "prop1", eps, zero, ok(CONSTANTS_OF["(18)"]), ev))
         if sdp is not None:
-            e = sdp.eps
+            e, sup = sdp.eps, None if sdp.eps_sup is None else sdp.eps_sup.upper
+            holds = sdp.status == PROVED and ok(CONSTANTS_OF["(18')"])
+            title = "(18'): single-matrix bounds proved at some eps > 0"
             conds.append(
-                Condition(
-                    "(18')",
-                    "(18'): single-matrix bounds proved at some eps > 0",
-                    e,
-                    0.0,
-                    e,
-                    None if sdp.eps_sup is None else sdp.eps_sup.upper,
-                    sdp.status == PROVED and ok(CONSTANTS_OF["(18')"]),
-                    sdp.status,
-                    sdp.evidence,
-                    "prop1",
-                )
+                Condition("(18')", title, e, 0.0, e, sup, holds, sdp.status, sdp.evidence, "prop1")
             )
         else:
             not_eval.append("(18'): the single-matrix SDP needs every sound constant")
         if eq is not None:
+            title, mg = "(17): the equilibrium exists, is unique in x, and lies inside W", eq.margin
+            holds = eq.status == PROVED
             conds.append(
-                Condition(
-                    "(17)",
-                    "(17): the equilibrium exists, is unique in x, and lies inside W",
-                    eq.margin,
-                    0.0,
-                    eq.margin,
-                    eq.margin,
-                    eq.status == PROVED,
-                    eq.status,
-                    eq.evidence,
-                    "prop1",
-                )
+                Condition("(17)", title, mg, 0.0, mg, mg, holds, eq.status, eq.evidence, "prop1")
             )
     else:
         not_eval += [
@@ -411,41 +297,24 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
         f"sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2) = {mid_float(Q_att['lhs_41']):.6g}; "
         "M_E bounds the controller's force term s_e (Assumption 3 in the paper's reading)"
     )
-    c41 = make(
-        "(41)",
-        "(41): sqrt(sum (M_F + M_P + M_D + M_E)^2) < u_M",
-        "sec4",
-        u_i,
-        l_i,
-        Q_att.get("u_M"),
-        Q_att["lhs_41"],
-        ok41,
-        ev41,
-    )
+    c41 = make("(41)", "sec4", (u_i, Q_att.get("u_M")), (l_i, Q_att["lhs_41"]), ok41, ev41)
     if not c41.holds and Q_att.get("u_M") is not None:
         scale = mid_float(Q_att["u_M"]) / mid_float(Q_att["lhs_41"])
-        c41 = Condition(
-            **{
-                **c41.__dict__,
-                "evidence": ev41 + f"; it would hold with every M "
-                f"scaled by c < u_M / lhs ~ {scale:.4g}",
-            }
+        c41 = replace(
+            c41,
+            evidence=f"{ev41}; it would hold with every M scaled by c < u_M / lhs ~ {scale:.4g}",
         )
     conds.append(c41)
-    a4 = Condition(
-        "A4",
-        "Assumption 4 as (14) uses it: no actuator saturation, f_x = u_x",
-        c41.lhs,
-        c41.rhs,
-        c41.margin,
-        c41.margin_upper,
-        c41.holds,
-        PROVED if c41.holds else NOT_REFUTED,
-        "follows from (41) (with W, A1)"
+    a4 = replace(
+        c41,
+        id="A4",
+        title="Assumption 4 as (14) uses it: no actuator saturation, f_x = u_x",
+        status=PROVED if c41.holds else NOT_REFUTED,
+        evidence="follows from (41) (with W, A1)"
         if c41.holds
         else "(41) does not hold, so nothing proves the torques stay unsaturated "
         "(they may or may not saturate: (41) is only sufficient, Remark 2)",
-        "prop1",
+        result="prop1",
     )
     conds.append(a4)
     return conds, not_eval, kappa_min

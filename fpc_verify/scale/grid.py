@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from fpc_verify.errors import InputError
-from fpc_verify.model.tomlio import parse_value, read_toml
+from fpc_verify.model.scenario_input import parse_value
+from fpc_verify.model.tomlio import read_toml
 
 _FIELD = re.compile(r"^([A-Za-z_][A-Za-z_0-9]*(?:\.[A-Za-z_][A-Za-z_0-9]*)+)(?:\[(\d+)\])?$")
 
@@ -137,7 +138,7 @@ def overrides(scenario_path: str, point: dict[str, Any], base: list[str] = ()) -
     Indexed fields and scalars for list fields are resolved against the file's current value,
     so the result is the whole list, e.g. ``gains.M_E[1]=12`` -> ``gains.M_E=[11.5, 12.0]``.
     """
-    from fpc_verify.model.scenario import _set_override  # the same parser --set uses
+    from fpc_verify.model.scenario_input import _set_override  # the same parser --set uses
 
     data = copy.deepcopy(read_toml(scenario_path))
     for item in base:
