@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 import sympy as sp
-from flint import arb, fmpq
+from flint import arb, ctx, fmpq
 
 from fpc_verify.kernel.taylor import TM, tm_atan, tm_cos, tm_exp, tm_sin, tm_sqrt
 
@@ -201,7 +201,18 @@ def _ipow(b, n: int):
     return 1 / r if n < 0 else r
 
 
+#: Constants of a compiled expression are rounded once, when it is compiled; at this precision
+#: (or the caller's, if higher) so that a compiled function gives the same balls whichever
+#: working precision (128 or 192 bits) happened to compile it first.
+CONST_PREC = 256
+
+
 def _constant(e: sp.Expr) -> arb:
+    with ctx.workprec(max(ctx.prec, CONST_PREC)):
+        return _constant_at_precision(e)
+
+
+def _constant_at_precision(e: sp.Expr) -> arb:
     if e.is_Rational:
         return rational_ball(e)
     if e.is_Float:
