@@ -89,10 +89,11 @@ class Background:
     fork its workers meanwhile. :meth:`result` waits for the answer (raising ``RuntimeError``
     with the child's message if the job raised or the child died). Inside a daemon or a
     threaded process, where fork is unavailable, or with ``FPC_VERIFY_WORKERS=1``, the job runs
-    in :meth:`result`, here.
+    in :meth:`result`, here. ``daemon=False``: the child may fork workers of its own
+    (:func:`run_jobs`); it is then waited for at exit unless :meth:`cancel` ended it.
     """
 
-    def __init__(self, job: Callable[[], object]):
+    def __init__(self, job: Callable[[], object], daemon: bool = True):
         import multiprocessing as mp
         import threading
 
@@ -105,7 +106,7 @@ class Background:
         try:
             ctx = mp.get_context("fork")
             recv, send = ctx.Pipe(duplex=False)
-            proc = ctx.Process(target=_background_child, args=(job, send), daemon=True)
+            proc = ctx.Process(target=_background_child, args=(job, send), daemon=daemon)
             proc.start()
         except (OSError, ValueError, AssertionError):
             return

@@ -75,7 +75,8 @@ def compute_all(
         # the certificate's corrections are confirmed from its steps, not checked again.
         from fpc_verify.parallel import Background
 
-        pending = Background(lambda: run_proofs(scenario))
+        # not a daemon: its check_all may use the workers too (the cores share the two jobs)
+        pending = Background(lambda: run_proofs(scenario), daemon=False)
         if not pending.forked:  # one process: the plain order
             pending = None
         else:
