@@ -72,7 +72,8 @@ def robot_hash(robot) -> str:
         h.update(b"<no file>")
     for part in (robot.q, robot.x, robot.H, robot.g, robot.F, robot.T, robot.joint_types):
         h.update(sp.srepr(part).encode() + b"\0")
-    h.update(sp.srepr(robot.pitch_cos2).encode())
+    h.update(sp.srepr(robot.pitch_cos2).encode() + b"\0")
+    h.update(sp.srepr(getattr(robot, "C_given", None)).encode())
     for p in robot.parameters:
         h.update(repr(p).encode() + b"\0")
     return h.hexdigest()

@@ -228,3 +228,51 @@ def test_proposals_only_inside_the_block(store):
             assert cache.read_proposal("grown-box", key) is None
     assert cache.read_proposal("grown-box", key) is None
     assert key != cache.proposal_key("grown-box", (1.0, 2.0000000000000004), "x")
+
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        {"box": [["not a number", 1.0]]},
+        {"box": [[0.0, 1.0]]},
+        {"box": [[1.0, 0.0], [0.0, 1.0]]},
+        {"box": 5},
+        {"box": [[0.0, float("inf")], [0.0, 1.0]]},
+        {"nobox": 1},
+    ],
+)
+def test_a_malformed_grown_box_is_a_miss_not_a_crash(value):
+    from fpc_verify.search.repairs_e2e import _cached_box
+
+    assert _cached_box(value, 2) is False
+
+
+def test_a_well_formed_grown_box_is_used():
+    from fpc_verify.search.repairs_e2e import _cached_box
+
+    assert _cached_box({"box": [[0, 1], [-2.5, 3]]}, 2) == [(0.0, 1.0), (-2.5, 3.0)]
+    assert _cached_box({"box": None}, 2) is None  # nothing grew: a cached answer too
+
+
+def test_a_corrupt_lyapunov_proposal_is_proposed_again(store, monkeypatch):
+    from fpc_verify.search import local_lyapunov as ll
+
+    M = [[-1.0, 0.5], [0.0, -2.0]]
+    calls = []
+    real = ll._propose
+    monkeypatch.setattr(ll, "_propose", lambda *a: calls.append(a) or real(*a))
+    with cache.proposals():
+        P = ll.propose_lyapunov(M)
+        assert P is not None and len(calls) == 1
+        assert ll.propose_lyapunov(M) == P and len(calls) == 1  # a hit
+        key = cache.proposal_key("lyapunov", M, 1e-3)
+        for bad in (
+            {"P": 5},
+            {"P": [[1.0]]},
+            {"P": [[1.0, 2.0], [0.0, 1.0]]},
+            {"P": [[-1, 0], [0, -1]]},
+        ):
+            cache.write_proposal("lyapunov", key, bad)
+            assert ll.propose_lyapunov(M) == P  # proposed again, not the entry
+        assert len(calls) == 5
+        assert ll.propose_lyapunov(M) == P and len(calls) == 5  # the entry was overwritten

@@ -152,3 +152,26 @@ def test_a_scenario_on_a_listed_robot_reuses_its_identities(robots_dir):
     only = {c.id for c in check_robot(sc.robot, sc.workspace, workspace_only=True)}
     assert only == {"H.pd", "detJ.nonzero"}
     assert set(rep.job_seconds) >= {"robot 0", "scenario 0"}
+
+
+def test_merged_checks_name_the_scenario_robot_and_the_hash_sees_C_given(robots_dir, tmp_path):
+    import dataclasses
+    import shutil
+
+    import sympy as sp
+
+    from fpc_verify.cache import robot_hash
+    from fpc_verify.model.robot import load_robot
+    from fpc_verify.model.scenario import load_scenario
+    from fpc_verify.paper import proof
+    from fpc_verify.paper.proofs import epsilon
+
+    copy = tmp_path / "scara.toml"
+    shutil.copy(robots_dir / "scara.toml", copy)  # the same bytes under another name
+    robot = load_robot(copy)
+    sc = load_scenario(robots_dir / "scara_experiment.toml")
+    rep = proof.check_all([robot], [sc], modules=[epsilon], workers=1)
+    merged = rep.robot_checks[f"{sc.robot.source} on {sc.source}"]
+    assert {c.robot for c in merged} == {sc.robot.source}
+    other = dataclasses.replace(robot, C_given=sp.zeros(robot.n, robot.n))
+    assert robot_hash(other) != robot_hash(robot)

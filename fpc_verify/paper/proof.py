@@ -592,7 +592,7 @@ def _merge_checks(global_checks: list, box_checks: list, sc) -> list:
     by = {c.id: c for c in box_checks}
     if not set(by) <= {c.id for c in global_checks}:  # not the expected shape: check it all
         return check_robot(sc.robot, sc.workspace)
-    return [by.get(c.id, replace(c, seconds=0.0)) for c in global_checks]
+    return [by.get(c.id, replace(c, robot=sc.robot.source, seconds=0.0)) for c in global_checks]
 
 
 def _store(key, mods, done: dict) -> None:

@@ -43,11 +43,28 @@ def propose_lyapunov(M_mid: list[list[float]], margin: float = 1e-3) -> list[lis
 
     key = cache.proposal_key("lyapunov", [[float(x) for x in row] for row in M_mid], margin)
     hit = cache.read_proposal("lyapunov", key)  # untrusted: the kernel checks P as ever
-    if isinstance(hit, dict) and "P" in hit:
+    if isinstance(hit, dict) and "P" in hit and _plausible(hit["P"], M_mid):
         return hit["P"]
     P = _propose(M_mid, margin)
     cache.write_proposal("lyapunov", key, {"P": P})
     return P
+
+
+def _plausible(P, M_mid) -> bool:
+    """A cached P worth handing to the kernel: None (no P exists at this M), or a finite
+    symmetric n x n P that passes the float test at the midpoint. Anything else (a corrupt or
+    stale entry) is a miss: proposed again and overwritten, so it cannot cost the verdict."""
+    if P is None:
+        return True
+    n = len(M_mid)
+    try:
+        A = np.array(P, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    if A.shape != (n, n) or not np.all(np.isfinite(A)) or not np.array_equal(A, A.T):
+        return False
+    M = np.asarray(M_mid, dtype=float)
+    return bool(np.linalg.eigvalsh(A).min() > 0 and np.linalg.eigvalsh(M.T @ A + A @ M).max() < 0)
 
 
 def _propose(M_mid, margin: float) -> list[list[float]] | None:

@@ -409,9 +409,9 @@ class GrownBoxes:
             for j in range(k, min(k + self._w, len(self._trials))):
                 keys[j] = self._key(j)
                 hit = cache.read_proposal("grown-box", keys[j])
-                if isinstance(hit, dict) and "box" in hit:  # untrusted: re-certified anyway
-                    box = hit["box"]
-                    self._done[j] = None if box is None else [tuple(map(float, b)) for b in box]
+                box = _cached_box(hit, len(workspace))  # untrusted: re-certified anyway
+                if box is not False:
+                    self._done[j] = box
             jobs = {
                 j: (
                     lambda j=j: grow_decided(
@@ -441,3 +441,19 @@ def _size_of(g, ch):
     from fpc_verify.search.repairs import _size
 
     return _size(g, ch)
+
+
+def _cached_box(hit, n: int):
+    """A cached grown box (n pairs of finite floats lo < hi, or None: nothing grew), else
+    False: a malformed entry is a miss, recomputed and overwritten, never a crash."""
+    if not isinstance(hit, dict) or "box" not in hit:
+        return False
+    box = hit["box"]
+    if box is None:
+        return None
+    try:
+        out = [(float(lo), float(hi)) for lo, hi in box]
+    except (TypeError, ValueError):
+        return False
+    ok = len(out) == n and all(math.isfinite(a) and math.isfinite(b) and a < b for a, b in out)
+    return out if ok else False
