@@ -95,7 +95,9 @@ def test_statements_side_by_side_in_html_and_tex(summary):
             assert r in table
     assert table.index("Proposition 1 (the paper)") < table.index("Local stability")
     assert "eps_M = [0.0123, 0.0125]" in table and "not covered" in table
-    assert "Statements side by side" in tex and r"\& bounded" in tex
+    assert "Statements side by side" in tex
+    # the statement's text (escaped) in the full report; the summary keeps the title only
+    assert (r"\& bounded" in tex) is not summary
 
 
 def test_no_statements_no_table():
@@ -132,3 +134,27 @@ def test_summary_pdf_has_at_most_four_pages(name, tmp_path):
     short = _pages(compile_pdf(render_latex(_data(summary=True, name=name))), tmp_path)
     full = _pages(compile_pdf(render_latex(_data(name=name))), tmp_path)
     assert 1 <= short <= 4 < full
+
+
+def _local_with_matrices():
+    nums = {"x*_1": 0.59, "x*_2": -0.24, "max Re eig": -0.114}
+    nums.update({f"M[{i},{j}]": float(i - j) for i in range(1, 7) for j in range(1, 7)})
+    nums.update({f"P[{i},{j}]": 1.0 for i in range(1, 7) for j in range(i, 7)})
+    return [{**STATEMENTS[0], "verdict": "certified", "status": "cited", "numbers": nums}]
+
+
+def test_matrix_entries_are_one_row_per_matrix():
+    (row,) = statements_view(_local_with_matrices())
+    shown = {n["name"]: n["value"] for n in row["numbers"]}
+    assert shown["M"] == "6 x 6 matrix (entries in the certificate)"
+    assert shown["P"] == "6 x 6 matrix (entries in the certificate)"
+    assert not any("[" in k for k in shown) and shown["x*_1"] == "0.59"
+    names = [n["name"] for n in row["numbers"]]
+    assert names == ["x*_1", "x*_2", "max Re eig", "M", "P"]  # where each first appears
+
+
+def test_summary_pdf_with_the_local_matrices_has_at_most_four_pages(tmp_path):
+    if shutil.which("pdfinfo") is None or shutil.which("pdflatex") is None:
+        pytest.skip("pdfinfo (poppler-utils) or pdflatex not installed: page count not checked")
+    data = _data(statements=STATEMENTS + _local_with_matrices(), summary=True)
+    assert 1 <= _pages(compile_pdf(render_latex(data)), tmp_path) <= 4

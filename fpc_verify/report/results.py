@@ -7,6 +7,7 @@ Each takes the result object or its ``to_dict()`` (the public contracts), or an
 from __future__ import annotations
 
 import math
+import re
 import shlex
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -143,7 +144,7 @@ def proofs_view(proofs: Any) -> dict:
                 "id": s["id"],
                 "equation": s.get("equation", ""),
                 "corrected_by": s["corrected_by"],
-                "evidence": compact(s.get("evidence", ""), 400),
+                "evidence": compact(s.get("evidence", ""), 180),  # the full text: steps table
             }
             for s in refuted
         ],
@@ -296,6 +297,33 @@ def _texts(v: Any) -> list[str]:
     return [x for x in v if isinstance(x, str)] if isinstance(v, list) else []
 
 
+_ENTRY = re.compile(r"^(\w+)\[(\d+),(\d+)\]$")
+
+
+def _collapse_matrices(shown: list[tuple[str, str | None]]) -> list[tuple[str, str | None]]:
+    """Matrix entries (``M[1,2]``, ``P[3,3]``: the local statement's Jacobian and Lyapunov
+    matrix) as one row per matrix: they are evidence kept in the certificate, not key numbers
+    (36 + 21 rows made the local entry fill two pages of a summary)."""
+    out: list[tuple[str, str | None]] = []
+    sizes: dict[str, list[int]] = {}
+    for k, v in shown:
+        m = _ENTRY.match(k)
+        if m is None:
+            out.append((k, v))
+            continue
+        if m.group(1) not in sizes:
+            sizes[m.group(1)] = [0, 0]
+            out.append((m.group(1), None))  # placeholder, filled below
+        size = sizes[m.group(1)]
+        size[0], size[1] = max(size[0], int(m.group(2))), max(size[1], int(m.group(3)))
+    return [
+        (k, f"{sizes[k][0]} x {sizes[k][1]} matrix (entries in the certificate)")
+        if v is None and k in sizes
+        else (k, v)
+        for k, v in out
+    ]
+
+
 def statements_view(statements: Any) -> list[dict]:
     """The certificate's ``statements`` (Proposition 1, 1', 1'', the local verdict) as table
     rows: id, title, verdict, status, the statement, key numbers and reasons.
@@ -310,7 +338,7 @@ def statements_view(statements: Any) -> list[dict]:
         if not isinstance(st, dict):
             continue
         numbers = st.get("numbers") if isinstance(st.get("numbers"), dict) else {}
-        shown = [(str(k), _number_text(v)) for k, v in numbers.items()]
+        shown = _collapse_matrices([(str(k), _number_text(v)) for k, v in numbers.items()])
         verdict = str(st.get("verdict", ""))
         rows.append(
             {
