@@ -133,8 +133,9 @@ def certify_scenario(
 
             samples = 20000 if samples is None else samples
             with Progress("workspace constants", enabled=None if progress else False) as bar:
-                # Beside the forked proof steps the claims are proved here, one after another:
-                # forked workers would share the second core with them (measured slower).
+                # Forked workers for the claims even beside the forked proof steps: on the idle
+                # 2-core machine that is faster (3-DOF 14-16 s against 21-30 s serially; the
+                # serial choice had been measured on a loaded machine).
                 with stage("bounds"):
                     bounds = workspace_constants(
                         scenario.robot,
@@ -143,7 +144,7 @@ def certify_scenario(
                         sound,
                         bar,
                         cache=cache,
-                        workers=1 if steps.forked else None,
+                        workers=None,
                     )
 
             with stage("workspace image"):
