@@ -61,7 +61,8 @@ TARGET = 4000
 #: lower_bound (kernel/split.py) and of the search (search/quality.py, search/sos_basis.py),
 #: the DH/URDF branch of the robot loader (model/chain.chain_parts); and merged what repeated
 #: (ten-field Condition and SdpResult constructors, two readers of a term's saturations, two
-#: JSON readers). Spring: 5,795 -> 4,865 code lines, 8,248 -> 7,089 physical.
+#: JSON readers). Spring: 5,795 -> 4,865 code lines, 8,248 -> 7,089 physical (4,869 and 7,100 after
+#: the constants of kernel.arb were rounded at a fixed precision).
 BUDGETS = {"spring": (4900, 7140), "wall": (5130, 7440), "ur5": (5760, 8330)}
 
 BLOCKER = """
