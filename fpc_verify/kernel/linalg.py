@@ -18,22 +18,18 @@ def transpose(A: Mat) -> Mat:
 
 def matmul(A: Mat, B: Mat) -> Mat:
     Bt = transpose(B)
-    return [[_dot(a, b) for b in Bt] for a in A]
+    return [[dot(a, b) for b in Bt] for a in A]
 
 
 def matvec(A: Mat, x: Sequence) -> list:
-    return [_dot(a, x) for a in A]
+    return [dot(a, x) for a in A]
 
 
-def _dot(a: Sequence, b: Sequence):
+def dot(a: Sequence, b: Sequence):
     s = a[0] * b[0]
     for x, y in zip(a[1:], b[1:], strict=True):
         s = s + x * y
     return s
-
-
-def dot(a: Sequence, b: Sequence):
-    return _dot(a, b)
 
 
 def add(A: Mat, B: Mat) -> Mat:
@@ -55,7 +51,7 @@ def gram(A: Mat) -> Mat:
     G = [[None] * n for _ in range(n)]
     for i in range(n):
         for j in range(i, n):
-            G[i][j] = G[j][i] = _dot(cols[i], cols[j])
+            G[i][j] = G[j][i] = dot(cols[i], cols[j])
     return G
 
 
@@ -64,17 +60,14 @@ def minor(A: Mat, i: int, j: int) -> Mat:
 
 
 def det(A: Mat):
-    """Determinant by explicit formulas (n <= 3) or cofactor expansion along the first row."""
+    """Determinant by cofactor expansion along the first row.
+
+    For n = 2, 3 this performs exactly the operations of the explicit formulas
+    ``a d - b c`` and ``a (e i - f h) - b (d i - f g) + c (d h - e g)``, in that order.
+    """
     n = len(A)
     if n == 1:
         return A[0][0]
-    if n == 2:
-        return A[0][0] * A[1][1] - A[0][1] * A[1][0]
-    if n == 3:
-        a, b, c = A[0]
-        d, e, f = A[1]
-        g, h, i = A[2]
-        return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     s = None
     for j in range(n):
         t = A[0][j] * det(minor(A, 0, j))
@@ -87,8 +80,6 @@ def adjugate(A: Mat) -> Mat:
     n = len(A)
     if n == 1:
         return [[A[0][0] ** 0]]
-    if n == 2:
-        return [[A[1][1], -A[0][1]], [-A[1][0], A[0][0]]]
     adj = [[None] * n for _ in range(n)]
     for i in range(n):
         for j in range(n):
