@@ -12,12 +12,20 @@ from flint import arb
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fpc_verify.kernel.balls import arb_lambdify, exact_arb, hi_float, lo_float
+from fpc_verify.kernel.arb import compile_arb, hi_float, lo_float
+from fpc_verify.kernel.arb import rational_ball as exact_arb
 from fpc_verify.kernel.interval import check_tree, leaves_of, lower_bound
 from fpc_verify.kernel.taylor import TM, Box, promote, restrict
 from fpc_verify.search.bisection import prove_positive
 
 x, y, z = sp.symbols("x y z", real=True)
+
+
+def arb_lambdify(args, exprs):
+    """The Taylor-model form of the one compiler, as the kernel's models use it."""
+    return compile_arb(list(exprs), list(args), taylor=True)
+
+
 EXPRS = [
     sp.sin(x) * sp.cos(y) - x * y**2 / (1 + x**2) + sp.sqrt(2 + sp.sin(x * y)),
     (sp.cos(x + y) ** 3 - sp.Rational(7, 20) * sp.sin(2 * x)) / (3 + sp.cos(y)),

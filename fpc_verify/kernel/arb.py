@@ -24,17 +24,11 @@ from fractions import Fraction
 import sympy as sp
 from flint import arb, ctx, fmpq
 
-from fpc_verify.kernel.taylor import TM, tm_atan, tm_cos, tm_exp, tm_sin, tm_sqrt
+from fpc_verify.kernel.taylor import TM
 
 #: Working precision (bits) of every enclosure in the certificate; fixed so that recheck
 #: recomputes bit-identical end points.
 PREC = 128
-
-
-def exact_fraction(a: arb) -> Fraction:
-    """The exact dyadic value of an exact ball (e.g. ``a.lower()``)."""
-    m, e = a.man_exp()
-    return Fraction(int(m)) * Fraction(2) ** int(e)
 
 
 def _round(x: arb, down: bool) -> float:
@@ -53,15 +47,17 @@ def _round(x: arb, down: bool) -> float:
         f = g
 
 
-def lo_float(a: arb) -> float:
-    """The largest float <= every point of the ball (-inf when unbounded)."""
+def lo_float(a: arb | TM) -> float:
+    """The largest float <= every point of the ball or Taylor model (-inf when unbounded)."""
+    a = a.range() if isinstance(a, TM) else a
     if not a.is_finite():
         return -math.inf
     return _round(a.lower(), True)
 
 
-def hi_float(a: arb) -> float:
-    """The smallest float >= every point of the ball (+inf when unbounded)."""
+def hi_float(a: arb | TM) -> float:
+    """The smallest float >= every point of the ball or Taylor model (+inf when unbounded)."""
+    a = a.range() if isinstance(a, TM) else a
     if not a.is_finite():
         return math.inf
     return _round(a.upper(), False)
@@ -94,7 +90,8 @@ def interval(lo: float, hi: float) -> arb:
     return hull(arb(lo), arb(hi))
 
 
-def rational_ball(r: sp.Rational) -> arb:
+def rational_ball(r) -> arb:
+    """A ball holding the exact rational ``r`` (sympy Rational, Fraction or int)."""
     r = sp.Rational(r)
     return arb(fmpq(int(r.p), int(r.q)))
 
@@ -180,12 +177,12 @@ def _fn(ball_fn, tm_fn=None):
 
 
 UNARY = {
-    sp.sin: _fn(arb.sin, tm_sin),
-    sp.cos: _fn(arb.cos, tm_cos),
-    sp.tan: _fn(arb.tan, lambda x: tm_sin(x) / tm_cos(x)),
-    sp.exp: _fn(arb.exp, tm_exp),
-    sp.tanh: _fn(arb.tanh, lambda x: 1 - 2 / (tm_exp(2 * x) + 1)),
-    sp.atan: _fn(arb.atan, tm_atan),
+    sp.sin: _fn(arb.sin, lambda x: x.compose("sin")),
+    sp.cos: _fn(arb.cos, lambda x: x.compose("cos")),
+    sp.tan: _fn(arb.tan, lambda x: x.compose("sin") / x.compose("cos")),
+    sp.exp: _fn(arb.exp, lambda x: x.compose("exp")),
+    sp.tanh: _fn(arb.tanh, lambda x: 1 - 2 / ((2 * x).compose("exp") + 1)),
+    sp.atan: _fn(arb.atan, lambda x: x.compose("atan")),
     sp.log: _fn(arb.log),
     sp.sinh: _fn(arb.sinh),
     sp.cosh: _fn(arb.cosh),
@@ -193,7 +190,7 @@ UNARY = {
     sp.Abs: _fn(_abs),
     sp.sign: _fn(_sign),
 }
-_SQRT = _fn(arb.sqrt, tm_sqrt)
+_SQRT = _fn(arb.sqrt, lambda x: x.compose("sqrt"))
 
 
 def _ipow(b, n: int):
@@ -216,7 +213,7 @@ def _constant_at_precision(e: sp.Expr) -> arb:
     if e.is_Rational:
         return rational_ball(e)
     if e.is_Float:
-        return hull(exact_ball(sp.Rational(e)), arb(str(e)))
+        return hull(rational_ball(sp.Rational(e)), arb(str(e)))
     if e is sp.pi:
         return arb.pi()
     if e is sp.E:
@@ -435,12 +432,6 @@ def compile_expr(expr: sp.Expr, symbols: Sequence[sp.Basic]) -> Callable[..., ar
     return lambda *values: f(values)
 
 
-def exact_ball(r) -> arb:
-    """A ball holding the exact rational ``r`` (sympy Rational, Fraction or int)."""
-    r = sp.Rational(r)
-    return arb(fmpq(int(r.p), int(r.q)))
-
-
 def gsf_arb(gsf) -> Callable[[arb], arb]:
     """Enclosure of a saturation function (:class:`fpc_verify.model.saturation.GSF`) over a ball,
     compiled from its one definition (``gsf.expr``) by the one compiler."""
@@ -468,23 +459,3 @@ def saturation_arb(kind: str, L, M) -> tuple[Callable[[arb], arb], Callable[[arb
         f, df = compile_expr(e, [X]), compile_expr(sp.diff(e, X), [X])
         _SATURATIONS[key] = (lambda a: f(a), lambda a: df(a))
     return _SATURATIONS[key]
-
-
-def sigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
-    """sigma_s(y; L, M) of (45)-(46) over a ball (see :func:`saturation_arb`)."""
-    return saturation_arb("sigma_s", L, M)[0](y)
-
-
-def dsigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
-    """sigma_s'(y; L, M) over a ball (both one-sided derivatives at +-L)."""
-    return saturation_arb("sigma_s", L, M)[1](y)
-
-
-def sigma_h_arb(y, M=1):
-    """sigma_h(y; M) of (44) over a ball."""
-    return saturation_arb("sigma_h", M, M)[0](y)
-
-
-def dsigma_h_arb(y, M=1):
-    """D sigma_h(y; M) over a ball ([0, 1] at +-M, where the one-sided derivatives differ)."""
-    return saturation_arb("sigma_h", M, M)[1](y)

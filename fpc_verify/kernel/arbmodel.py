@@ -1,6 +1,6 @@
 """The robot's model in ball arithmetic: J, dJ/dq, H, dH/dq, g, F and the task-space C_x.
 
-Only the small joint-space pieces are compiled from sympy (:func:`~.balls.arb_lambdify`, once
+Only the small joint-space pieces are compiled from sympy (:func:`~.arb.compile_arb`, once
 per robot); the task-space C_x of (3) is assembled numerically from them, so it inherits the
 enclosure property and never needs the large symbolic C_x:
 
@@ -18,7 +18,7 @@ from functools import cached_property
 import sympy as sp
 
 from fpc_verify.kernel import linalg as la
-from fpc_verify.kernel.balls import arb_lambdify
+from fpc_verify.kernel.arb import compile_arb
 from fpc_verify.model.joint import JointModel
 from fpc_verify.model.robot import Robot
 
@@ -33,7 +33,7 @@ class ArbModel:
         self.q = list(robot.q)
 
     def _compile(self, exprs):
-        return arb_lambdify(self.q, [sp.sympify(e) for e in exprs])
+        return compile_arb([sp.sympify(e) for e in exprs], self.q, taylor=True)
 
     @cached_property
     def _J(self):

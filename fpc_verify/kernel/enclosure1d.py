@@ -24,7 +24,7 @@ from fractions import Fraction
 import sympy as sp
 from flint import arb, fmpq
 
-from fpc_verify.kernel.arb import NoBallRule, compile_expr
+from fpc_verify.kernel.arb import NoBallRule, compile_expr, saturation_arb
 from fpc_verify.kernel.gsf import sym_holds
 from fpc_verify.model.saturation import X
 
@@ -268,3 +268,24 @@ def max_enclosure(e: sp.Expr, lo, hi, max_steps: int = 400) -> tuple[Fraction, F
                 return None
             heapq.heappush(heap, (-u, 2 * step + k + 1, c, d))
     return (seen, -heap[0][0]) if seen is not None else None
+
+
+# The built-in saturations over balls, for the proofs' one-variable arguments
+def sigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
+    """sigma_s(y; L, M) of (45)-(46) over a ball (:func:`~fpc_verify.kernel.arb.saturation_arb`)."""
+    return saturation_arb("sigma_s", L, M)[0](y)
+
+
+def dsigma_s_arb(y, L=Fraction(9, 10), M=Fraction(1)):
+    """sigma_s'(y; L, M) over a ball (both one-sided derivatives at +-L)."""
+    return saturation_arb("sigma_s", L, M)[1](y)
+
+
+def sigma_h_arb(y, M=1):
+    """sigma_h(y; M) of (44) over a ball."""
+    return saturation_arb("sigma_h", M, M)[0](y)
+
+
+def dsigma_h_arb(y, M=1):
+    """D sigma_h(y; M) over a ball ([0, 1] at +-M, where the one-sided derivatives differ)."""
+    return saturation_arb("sigma_h", M, M)[1](y)

@@ -48,7 +48,6 @@ from flint import arb
 
 from fpc_verify.kernel import linalg as la
 from fpc_verify.kernel.arbmodel import ArbModel
-from fpc_verify.kernel.balls import value
 from fpc_verify.kernel.taylor import TM, promote, restrict
 
 #: side that needs a sound bound: "lower" for minima, "upper" for maxima.
@@ -247,7 +246,7 @@ def anchor_matrix(model: ArbModel, name: str, t: float, z: list, face: int = 0):
 
 def is_pd(M) -> bool:
     """Every leading principal minor of the arb matrix ``M`` is certainly > 0 (Sylvester)."""
-    return all(value(m) > 0 for m in la.leading_minors(M))
+    return all(m > 0 for m in la.leading_minors(M))
 
 
 def anchor_ok(model: ArbModel, claim: str, t: float, point: list[float]) -> bool:

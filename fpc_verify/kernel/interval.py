@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from flint import arb
 
-from fpc_verify.kernel.balls import lo_float
+from fpc_verify.kernel.arb import lo_float
 from fpc_verify.kernel.taylor import TM
 from fpc_verify.kernel.taylor import Box as TMBox
 

@@ -13,8 +13,8 @@ import numpy as np
 from flint import arb
 
 from fpc_verify.kernel import linalg as la
+from fpc_verify.kernel.arb import hi_float, lo_float
 from fpc_verify.kernel.arbmodel import ArbModel
-from fpc_verify.kernel.balls import hi_float, lo_float
 
 
 def _arbs(x) -> list[arb]:

@@ -192,19 +192,12 @@ class TM:
         if len(na) > len(nb):
             a, b, na, nb = b, a, nb, na
         c = [_ZERO] * tab.M
-        rows = tab.rows
-        if len(nb) == tab.M:
-            for ia in na:
-                ca = a[ia]
-                for ib, ic in rows[ia]:
+        rows, bset = tab.rows, set(nb)
+        for ia in na:
+            ca = a[ia]
+            for ib, ic in rows[ia]:
+                if ib in bset:
                     c[ic] = c[ic] + ca * b[ib]
-        else:
-            bset = set(nb)
-            for ia in na:
-                ca = a[ia]
-                for ib, ic in rows[ia]:
-                    if ib in bset:
-                        c[ic] = c[ic] + ca * b[ib]
         sa, sb = self.sums(), o.sums()
         k = tab.k
         R = _ZERO
@@ -343,23 +336,3 @@ def promote(x, full):
     for i, j in plan:
         c[j] = x.c[i]
     return TM(c, R, full.ctx)
-
-
-def tm_sin(x: TM) -> TM:
-    return x.compose("sin")
-
-
-def tm_cos(x: TM) -> TM:
-    return x.compose("cos")
-
-
-def tm_exp(x: TM) -> TM:
-    return x.compose("exp")
-
-
-def tm_sqrt(x: TM) -> TM:
-    return x.compose("sqrt")
-
-
-def tm_atan(x: TM) -> TM:
-    return x.compose("atan")

@@ -16,7 +16,7 @@ from fractions import Fraction
 import sympy as sp
 from flint import arb, fmpq
 
-from fpc_verify.kernel.balls import exact_arb
+from fpc_verify.kernel.arb import rational_ball as exact_arb
 
 Poly = dict  # exponent tuple (s1, c1, s2, c2, ...) -> fmpq
 

@@ -13,7 +13,7 @@ from fractions import Fraction
 
 from flint import arb
 
-from fpc_verify.kernel.balls import exact_arb
+from fpc_verify.kernel.arb import rational_ball as exact_arb
 from fpc_verify.kernel.trigpoly import _q, _qs
 
 

@@ -25,7 +25,7 @@ from fractions import Fraction
 import flint
 import sympy as sp
 
-from fpc_verify.kernel.arb import dsigma_h_arb, dsigma_s_arb, sigma_h_arb, sigma_s_arb
+from fpc_verify.kernel.enclosure1d import dsigma_h_arb, dsigma_s_arb, sigma_h_arb, sigma_s_arb
 from fpc_verify.kernel.identities import arb_compile
 
 HALF = sp.Rational(1, 2)
