@@ -84,21 +84,8 @@ def side_of(name: str) -> str:
     return SIDES[name]
 
 
-def face_point(z: list, n: int, face: int) -> tuple[list, list]:
-    """Split box coordinates z = (q, t) into q and p = (t with 1 inserted at ``face``)."""
-    q = z[:n]
-    t = z[n:]
-    p = list(t[:face]) + [arb(1)] + list(t[face:])
-    return q, p
-
-
-def _sq_norm(v: list):
-    return la.dot(v, v)
-
-
 def phi_for(model: ArbModel, name: str, t: float, sign: int = 1, face: int = 0) -> Callable:
     """phi of the claim "``name`` is bounded by ``t``" (see the module table)."""
-    n = model.n
     T = arb(t)
     if name == "detJ_min":
         s = arb(sign)
@@ -119,25 +106,14 @@ def phi_for(model: ArbModel, name: str, t: float, sign: int = 1, face: int = 0) 
         i = int(name[3:]) - 1
 
         def phi(z):
-            J = model.J(z)
-            return T * T - _sq_norm([J[k][i] for k in range(n)])
+            col = [r[i] for r in model.J(z)]
+            return T * T - la.dot(col, col)
 
         return phi
-    if name == "k_c":
-        T2 = T * T
+    if name in ("k_c", "k_c34"):  # velocity directions: only these witnesses need the module
+        from fpc_verify.kernel.velocity import phi_velocity
 
-        def phi(z):
-            q, p = face_point(z, n, face)
-            p2 = _sq_norm(p)
-            return T2 * p2 * p2 - _sq_norm(_C_x_v(model, z, p))
-
-        return phi
-    if name == "k_c34":
-
-        def phi(z):
-            return la.det(_kc34_matrix(model, z, T, face))
-
-        return phi
+        return phi_velocity(model, name, T, face)
     if name == "k_F":
 
         def phi(z):
@@ -187,35 +163,6 @@ def _tensor_q(model: ArbModel, zq):
     return T
 
 
-def _C_x(model: ArbModel, z, p):
-    """C_x(q, p) = sum_k p_k T_k(q)."""
-    T = _tensor(model, z)
-    n = model.n
-    return [[_lin(T, p, i, j) for j in range(n)] for i in range(n)]
-
-
-def _lin(T, p, i, j):
-    s = T[0][i][j] * p[0]
-    for k in range(1, len(p)):
-        s = s + T[k][i][j] * p[k]
-    return s
-
-
-def _C_x_v(model: ArbModel, z, p):
-    """C_x(q, p) p = sum_jk p_j p_k T_j[:, k]."""
-    C = _C_x(model, z, p)
-    return la.matvec(C, p)
-
-
-def _kc34_matrix(model: ArbModel, z, T, face: int):
-    n = model.n
-    q, p = face_point(z, n, face)
-    C = _C_x(model, z, p)
-    G = la.gram(C)
-    s = T * T * _sq_norm(p)
-    return [[(s if i == j else 0) - G[i][j] for j in range(n)] for i in range(n)]
-
-
 def _frobenius_matrix(model: ArbModel, z, T):
     """t^2 I - G(q), G_kl = <T_k, T_l>_F: v^T G v = ||C_x(q, v)||_F^2 >= ||C_x(q, v)||_2^2."""
     Tk = _tensor(model, z)
@@ -238,7 +185,9 @@ def anchor_matrix(model: ArbModel, name: str, t: float, z: list, face: int = 0):
         A = model.H if which == "H" else model.F
         return _pencil(model, A, z, T, side)
     if name == "k_c34":
-        return _kc34_matrix(model, z, T, face)
+        from fpc_verify.kernel.velocity import kc34_matrix
+
+        return kc34_matrix(model, z, T, face)
     if name == "k_F":
         return _frobenius_matrix(model, z, T)
     raise KeyError(name)
@@ -252,15 +201,6 @@ def is_pd(M) -> bool:
 def anchor_ok(model: ArbModel, claim: str, t: float, point: list[float]) -> bool:
     """Positive definiteness at the anchor, which with det > 0 on the box gives it everywhere."""
     return is_pd(anchor_matrix(model, claim, t, [arb(x) for x in point], 0))
-
-
-def needs_anchor(name: str) -> bool:
-    return name in MATRIX or name in ("k_c34", "k_F")
-
-
-def velocity_faces(name: str, n: int) -> list[int]:
-    """Faces of the velocity cube a constant runs over ([0] for position-only constants)."""
-    return list(range(n)) if name in ("k_c", "k_c34") else [0]
 
 
 def domain(name: str, box, face: int = 0) -> list[tuple[float, float]]:

@@ -17,16 +17,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fpc_verify.kernel.arbmodel import ArbModel
-from fpc_verify.kernel.functions import (
-    anchor_ok,
-    domain,
-    face_point,
-    needs_anchor,
-    phi_for,
-    side_of,
-    velocity_faces,
-)
+from fpc_verify.kernel.functions import anchor_ok, domain, phi_for, side_of
 from fpc_verify.kernel.interval import split_point
+from fpc_verify.kernel.velocity import face_point, needs_anchor, velocity_faces
 from fpc_verify.search.bisection import prove_nested, prove_positive, prove_positive_parallel
 from fpc_verify.search.quality import tensor_quality
 from fpc_verify.search.sampling import Estimate, estimate
