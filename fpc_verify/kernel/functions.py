@@ -193,14 +193,9 @@ def anchor_matrix(model: ArbModel, name: str, t: float, z: list, face: int = 0):
     raise KeyError(name)
 
 
-def is_pd(M) -> bool:
-    """Every leading principal minor of the arb matrix ``M`` is certainly > 0 (Sylvester)."""
-    return all(m > 0 for m in la.leading_minors(M))
-
-
 def anchor_ok(model: ArbModel, claim: str, t: float, point: list[float]) -> bool:
     """Positive definiteness at the anchor, which with det > 0 on the box gives it everywhere."""
-    return is_pd(anchor_matrix(model, claim, t, [arb(x) for x in point], 0))
+    return la.pd_proved(anchor_matrix(model, claim, t, [arb(x) for x in point], 0))
 
 
 def domain(name: str, box, face: int = 0) -> list[tuple[float, float]]:

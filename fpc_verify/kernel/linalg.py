@@ -88,6 +88,6 @@ def adjugate(A: Mat) -> Mat:
     return adj
 
 
-def leading_minors(A: Mat) -> list:
-    """det of the k x k leading blocks, k = 1..n (Sylvester's criterion)."""
-    return [det([r[:k] for r in A[:k]]) for k in range(1, len(A) + 1)]
+def pd_proved(A: Mat) -> bool:
+    """Sylvester's criterion in ball arithmetic: every leading principal minor is certainly > 0."""
+    return all(det([r[:k] for r in A[:k]]) > 0 for k in range(1, len(A) + 1))

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 from flint import arb
 
-from fpc_verify.kernel import linalg as la
 from fpc_verify.kernel.arb import Enclosure
+from fpc_verify.kernel.linalg import pd_proved
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
 
 #: Constants of the decrease and positivity bounds, as balls on their safe side.
@@ -52,11 +52,6 @@ def W1_matrix(eps, alpha, c: dict):
 def W1c_matrix(eps, alpha, c: dict):
     """Positivity matrix of the equilibrium-centred V, in (||s_F + s_P||, ||xdot||)."""
     return [[alpha / (c["beta_F"] + c["beta_P"]), -eps * c["mu_M"]], [-eps * c["mu_M"], c["mu_m"]]]
-
-
-def pd_proved(M) -> bool:
-    """Sylvester's criterion in ball arithmetic: every leading principal minor is > 0."""
-    return all(m > 0 for m in la.leading_minors(M))
 
 
 def eps_Q_closed(c: dict) -> arb | None:

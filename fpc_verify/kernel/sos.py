@@ -22,7 +22,6 @@ from fpc_verify.kernel.trigpoly import (
     _arc_poly,
     _gram_poly,
     _mul,
-    _parse_q,
     _q,
     arc_ok,
     ldl_psd,
@@ -77,7 +76,7 @@ def check_sos(robot: Robot, w: dict) -> tuple[bool, str]:
         return False, "robot entries are not trig polynomials with rational coefficients"
     A, B = pen
     side = "lower" if claim.endswith("_m") else "upper"
-    mu = _parse_q(w["threshold_exact"])
+    mu = _q(w["threshold_exact"])
     t = _q(float(w["threshold"]))  # the float the bound reports, exactly
     if (side == "lower" and t > mu) or (side == "upper" and t < mu):
         return False, "the float threshold is not implied by the exact one"
@@ -86,7 +85,7 @@ def check_sos(robot: Robot, w: dict) -> tuple[bool, str]:
         return False, "witness box or multipliers do not match the number of joints"
     z0 = [tuple(m) for m in w["basis0"]]
     z1 = [tuple(m) for m in w["basis1"]]
-    G0 = [[_parse_q(x) for x in r] for r in w["gram0"]]
+    G0 = [[_q(x) for x in r] for r in w["gram0"]]
     if len(G0) != n * len(z0) or not ldl_psd(G0):
         return False, "G0 is not positive semidefinite (exact LDL^T)"
     S = _gram_poly(G0, z0, n)
@@ -97,7 +96,7 @@ def check_sos(robot: Robot, w: dict) -> tuple[bool, str]:
             continue
         if not arc_ok(mult["arc"], *box[i]):
             return False, f"joint {i + 1}: arc constraint does not contain the joint range"
-        Gi = [[_parse_q(x) for x in r] for r in mult["gram"]]
+        Gi = [[_q(x) for x in r] for r in mult["gram"]]
         if len(Gi) != n * len(z1) or not ldl_psd(Gi):
             return False, f"joint {i + 1}: multiplier Gram matrix not PSD"
         L = _gram_poly(Gi, z1, n)

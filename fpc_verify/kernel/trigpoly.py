@@ -22,17 +22,13 @@ Poly = dict  # exponent tuple (s1, c1, s2, c2, ...) -> fmpq
 
 
 def _q(x) -> fmpq:
+    """The exact rational of a float, int or decimal string (e.g. a witness's "3/7")."""
     f = Fraction(x)
     return fmpq(f.numerator, f.denominator)
 
 
 def _qs(x: fmpq) -> str:
     return str(x)
-
-
-def _parse_q(s: str) -> fmpq:
-    f = Fraction(s)
-    return fmpq(f.numerator, f.denominator)
 
 
 def trig_poly(expr: sp.Expr, q, n: int) -> Poly | None:
@@ -139,9 +135,9 @@ def _arc_poly(arc: dict, i: int, n: int) -> Poly:
     es[2 * i] = 1
     ec[2 * i + 1] = 1
     return {
-        tuple(ec): _parse_q(arc["a"]),
-        tuple(es): _parse_q(arc["b"]),
-        tuple(e): -_parse_q(arc["gamma"]),
+        tuple(ec): _q(arc["a"]),
+        tuple(es): _q(arc["b"]),
+        tuple(e): -_q(arc["gamma"]),
     }
 
 
