@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 
 from fpc_verify.kernel.arb import compile_arb, hi_float, lo_float
 from fpc_verify.kernel.arb import rational_ball as exact_arb
-from fpc_verify.kernel.interval import check_tree, leaves_of, lower_bound
+from fpc_verify.kernel.interval import check_tree, leaves_of
+from fpc_verify.kernel.split import lower_bound
 from fpc_verify.kernel.taylor import TM, Box, promote, restrict
 from fpc_verify.search.bisection import prove_positive
 

@@ -4,7 +4,7 @@ Every sound constant of :mod:`fpc_verify.search` is a statement "phi > 0 on a bo
 function phi built from the robot (:mod:`.functions`). On a sub-box B, phi is evaluated on
 Taylor models (:mod:`.taylor`) centred at the midpoint of B; their lower bound over B is a proved
 lower bound of phi on B. A box that is not proved is bisected along the coordinate that causes
-most of the gap (mixed terms and remainder of the model), and so on.
+most of the gap (mixed terms and remainder of the model; :mod:`.split`), and so on.
 
 The result is a bisection tree stored in pre-order as a string: a digit ``k`` (or ``(k)`` for
 k >= 10) means "split coordinate k at the float ``split_point(lo, hi)``", ``L`` a proved leaf.
@@ -16,8 +16,7 @@ where, when to stop) are search: :mod:`fpc_verify.search.bisection`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable
 
 from flint import arb
 
@@ -35,26 +34,10 @@ def split_point(lo: float, hi: float) -> float:
     return m if lo < m < hi else (lo + hi) / 2
 
 
-@dataclass
-class Verdict:
-    """Outcome on one box: ``lower`` is a proved lower bound of phi there (float, maybe -inf)."""
+def taylor_model(phi: Phi, box: Box, degree: int = 2) -> tuple[object, list[float]]:
+    """(phi on Taylor models centred at the box's midpoint and covering it, the centre).
 
-    lower: float
-    split: int | None  # coordinate to bisect next (None: nothing to split)
-    counterexample: list[float] | None = None  # a point of the box where phi < 0 is proved
-
-
-def lower_bound(
-    phi: Phi,
-    box: Box,
-    scale: Sequence[float] | None = None,
-    dims: Sequence[int] | None = None,
-    degree: int = 2,
-) -> Verdict:
-    """A proved lower bound of ``phi`` over ``box``, from its Taylor model at the box centre.
-
-    ``scale`` (the widths of the whole domain) and ``dims`` (coordinates that may be split)
-    only steer the choice of the next split, never the bound.
+    The first is a :class:`~.taylor.TM`, or a ball when phi does not depend on the box.
     """
     centre = [split_point(lo, hi) for lo, hi in box]
     rad = []
@@ -62,17 +45,12 @@ def lower_bound(
         ac = arb(c)
         rad.append(arb((arb(hi) - ac).max(ac - arb(lo)).upper()))  # covers [lo, hi]
     ctx = TMBox(rad, degree)
-    out = phi([TM.variable(c, i, ctx) for i, c in enumerate(centre)])
-    if not isinstance(out, TM):  # phi does not depend on the box
-        return Verdict(lo_float(out), None)
-    low = lo_float(out.lower())
-    if low > 0:
-        return Verdict(low, None)
-    if out.c0 < 0:  # phi(centre) < 0: the claim is false
-        return Verdict(low, None, centre)
-    from fpc_verify.kernel.split import choose_split  # only for a box that is not proved
+    return phi([TM.variable(c, i, ctx) for i, c in enumerate(centre)]), centre
 
-    return Verdict(low, choose_split(out, box, scale, dims))
+
+def proved_lower(out) -> float:
+    """A proved lower bound (float, maybe -inf) of a :func:`taylor_model` result over its box."""
+    return lo_float(out.lower() if isinstance(out, TM) else out)
 
 
 def bisect(b: Box, k: int) -> tuple[Box, Box]:
@@ -129,7 +107,7 @@ def check_tree(phi: Phi, box: Box, tree: str) -> tuple[bool, str, int]:
     except ValueError as exc:
         return False, str(exc), 0
     for b in leaves:
-        v = lower_bound(phi, b)
-        if not v.lower > 0:
-            return False, f"leaf {b} not proved (lower bound {v.lower:g})", len(leaves)
+        low = proved_lower(taylor_model(phi, b)[0])
+        if not low > 0:
+            return False, f"leaf {b} not proved (lower bound {low:g})", len(leaves)
     return True, f"{len(leaves)} leaves proved", len(leaves)

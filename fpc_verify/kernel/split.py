@@ -1,15 +1,48 @@
-"""Which coordinate of a box to bisect next: steers the subdivision, never decides a bound.
+"""One box of a search for phi > 0: its proved lower bound, and which coordinate to bisect next.
 
-Used by :func:`fpc_verify.kernel.interval.lower_bound` only on a box whose bound is not yet
-proved (during a search), so a recheck of an accepted witness tree does not load it.
+The choice of the split steers the subdivision, never decides a bound; the bound is the one
+:func:`fpc_verify.kernel.interval.check_tree` re-proves on every leaf. Used while a tree is
+grown (during a search), so a recheck of an accepted witness tree does not load it.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
+from fpc_verify.kernel.interval import Box, Phi, proved_lower, taylor_model
 from fpc_verify.kernel.taylor import TM, _mag
+
+
+@dataclass
+class Verdict:
+    """Outcome on one box: ``lower`` is a proved lower bound of phi there (float, maybe -inf)."""
+
+    lower: float
+    split: int | None  # coordinate to bisect next (None: nothing to split)
+    counterexample: list[float] | None = None  # a point of the box where phi < 0 is proved
+
+
+def lower_bound(
+    phi: Phi,
+    box: Box,
+    scale: Sequence[float] | None = None,
+    dims: Sequence[int] | None = None,
+    degree: int = 2,
+) -> Verdict:
+    """A proved lower bound of ``phi`` over ``box``, from its Taylor model at the box centre.
+
+    ``scale`` (the widths of the whole domain) and ``dims`` (coordinates that may be split)
+    only steer the choice of the next split, never the bound.
+    """
+    out, centre = taylor_model(phi, box, degree)
+    low = proved_lower(out)
+    if not isinstance(out, TM) or low > 0:  # proved, or phi does not depend on the box
+        return Verdict(low, None)
+    if out.c0 < 0:  # phi(centre) < 0: the claim is false
+        return Verdict(low, None, centre)
+    return Verdict(low, choose_split(out, box, scale, dims))
 
 
 def choose_split(out: TM, box, scale: Sequence[float] | None, dims: Sequence[int] | None) -> int:

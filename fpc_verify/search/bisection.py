@@ -15,7 +15,8 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
-from fpc_verify.kernel.interval import Box, Phi, bisect, lower_bound
+from fpc_verify.kernel.interval import Box, Phi, bisect
+from fpc_verify.kernel.split import lower_bound
 
 
 @dataclass
