@@ -26,23 +26,10 @@ from fpc_verify.kernel.pointwise import other_side
 from fpc_verify.kernel.sos import check_sos
 from fpc_verify.model.robot import Robot
 
-#: A box covering one full period of every revolute joint (wider than [-pi, pi] in floats).
-PERIOD_BOX = 3.2
-
 
 def identically_zero(expr) -> bool:
     """``expr`` simplifies to 0 (exact: sympy, trigonometric identities expanded)."""
     return sp.simplify(sp.expand_trig(expr)) == 0
-
-
-def periodic_in(robot: Robot, expr) -> list[bool]:
-    """Per joint: is ``expr`` (exactly) 2 pi-periodic in q_i? (sympy peels 2 pi off sin/cos.)"""
-    e = sp.sympify(expr)
-    out = []
-    for qi in robot.q:
-        d = sp.expand(sp.expand_trig(e.subs(qi, qi + 2 * sp.pi) - e))
-        out.append(d == 0)
-    return out
 
 
 def _in_box(q, box) -> bool:
@@ -156,18 +143,10 @@ def recheck_bound(
         msg = f"{name}: {msg}"
     else:
         return False, f"{name}: unknown witness kind {kind!r}"
-    if ok and w.get("global"):
-        am = arb_model(robot)
-        i = int(name[3:]) - 1 if name.startswith("B_g") else 0
-        wide = all(
-            float(lo) <= -PERIOD_BOX and float(hi) >= PERIOD_BOX
-            for lo, hi in w.get("box", [[-PERIOD_BOX, PERIOD_BOX]] * robot.n)
-        )
-        if box is not None or not (
-            name.startswith("B_g") and wide and all(periodic_in(robot, am.joint.g[i]))
-        ):
-            return False, f"{name}: global bound needs g 2 pi-periodic and a full-period box"
-        msg += "; g is 2 pi-periodic in every joint, so the bound holds on all of R^n"
+    if ok and w.get("global"):  # a bound on all of R^n (the API's; never a certificate's)
+        from fpc_verify.kernel.periodic import check_global
+
+        ok, msg = check_global(robot, name, w, box, msg)
     if not ok:
         return False, msg
     wbox = box if box is not None else w.get("box")
