@@ -17,7 +17,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import dataclass
 
 PROVED = "proved"
@@ -43,19 +42,6 @@ def check_status(status: str) -> str:
 def established(status: str) -> bool:
     """True for ``proved`` and ``cited``: what a conclusion may rest on."""
     return status in ESTABLISHED
-
-
-def weakest(statuses: Iterable[str]) -> str | None:
-    """The status a step inherits from the steps it uses, or None when all are established.
-
-    ``refuted`` beats ``error`` beats ``not refuted``: a counterexample is decisive, a failed
-    check says nothing, and sampling is the weakest claim that is still not a failure.
-    """
-    found = set(statuses)
-    for s in (REFUTED, ERROR, NOT_REFUTED):
-        if s in found:
-            return s
-    return None
 
 
 @dataclass(frozen=True)

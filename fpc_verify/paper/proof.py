@@ -42,8 +42,8 @@ from fpc_verify.kernel.status import (
     REFUTED,
     check_status,
     established,
-    weakest,
 )
+from fpc_verify.kernel.steps import weakest
 from fpc_verify.parallel import run_jobs
 
 KINDS = ("identity", "inequality", "definiteness", "implication", "definition", "lemma")
