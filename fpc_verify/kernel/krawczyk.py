@@ -17,8 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-from flint import arb
+from flint import arb, arb_mat
 
 from fpc_verify.kernel.arb import ball, gsf_arb, interval
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
@@ -79,24 +78,15 @@ def krawczyk(kin, X: list[arb], q_t: list[float], r: float) -> bool:
     n = kin.n
     Q = [interval(v - r, v + r) for v in q_t]
     qt = [arb(v) for v in q_t]
-    Jt = np.array([[float(e.mid()) for e in row] for row in kin.J(qt)])
-    try:
-        Y = np.linalg.inv(Jt)
-    except np.linalg.LinAlgError:
+    try:  # Y: the exact inverse of the midpoint of J(q~), rounded to exact balls
+        Y = arb_mat(kin.J(qt)).mid().inv().mid()
+    except ZeroDivisionError:  # singular (or not certifiably invertible)
         return False
-    Ya = [[arb(float(Y[i, k])) for k in range(n)] for i in range(n)]
-    fx = [a - b for a, b in zip(kin.x(qt), X, strict=True)]
-    JQ = kin.J(Q)
-    for i in range(n):
-        k_i = qt[i] - sum((Ya[i][k] * fx[k] for k in range(n)), arb(0))
-        for l in range(n):
-            m_il = (arb(1) if i == l else arb(0)) - sum(
-                (Ya[i][k] * JQ[k][l] for k in range(n)), arb(0)
-            )
-            k_i = k_i + m_il * (Q[l] - qt[l])
-        if not Q[i].contains_interior(k_i):
-            return False
-    return True
+    fx = arb_mat([[a - b] for a, b in zip(kin.x(qt), X, strict=True)])
+    eye = arb_mat(n, n, [int(i == j) for i in range(n) for j in range(n)])
+    dQ = arb_mat([[a - b] for a, b in zip(Q, qt, strict=True)])
+    K = arb_mat([[v] for v in qt]) - Y * fx + (eye - Y * arb_mat(kin.J(Q))) * dQ
+    return all(Q[i].contains_interior(K[i, 0]) for i in range(n))
 
 
 def _fmt(v) -> str:
