@@ -129,9 +129,10 @@ class Enclosure:
 # * + and * fold left; a leading -1 is an exact negation (keeps a clipped ball clipped);
 # * powers: integer (even powers of a ball through |b|, so they stay >= 0), half-integer
 #   (sqrt), other rational (arb ** fmpq), symbolic (exp(e log b)); negative -> reciprocal;
-# * the functions of :data:`UNARY`; Min, Max; Piecewise (three-valued conditions: a ball that
-#   meets several branches gets the hull of their values); a function class with a static
-#   ``arb_eval(*balls)`` (e.g. a concrete saturation) is evaluated by it;
+# * the functions of :data:`UNARY`; Min, Max; Piecewise (an ordered chain x < c1, x <= c2, ...
+#   clips the ball to each branch; other conditions are three-valued, :mod:`.arb_conditions`:
+#   a ball that meets several branches gets the hull of their values); a function class with a
+#   static ``arb_eval(*balls)`` (e.g. a concrete saturation) is evaluated by it;
 # * Taylor models (:mod:`.taylor`) take the smooth subset (``taylor=True`` refuses the rest at
 #   compile time).
 #
@@ -251,41 +252,6 @@ def _fold(parts, op):
     return f
 
 
-def _cond(c, build):
-    """Three-valued truth of a Piecewise condition over balls: True, False or None."""
-    if c is sp.true or c is sp.false:
-        val = c is sp.true
-        return lambda v: val
-    if isinstance(c, sp.And | sp.Or):
-        parts, is_and = [_cond(x, build) for x in c.args], isinstance(c, sp.And)
-
-        def junction(v):
-            vals = [p(v) for p in parts]
-            if is_and:
-                return False if False in vals else (True if all(x is True for x in vals) else None)
-            return True if True in vals else (False if all(x is False for x in vals) else None)
-
-        return junction
-    if isinstance(c, sp.Not):
-        inner = _cond(c.args[0], build)
-        return lambda v: None if inner(v) is None else not inner(v)
-    if isinstance(c, sp.StrictLessThan | sp.LessThan | sp.StrictGreaterThan | sp.GreaterThan):
-        diff = build(c.lhs - c.rhs)
-        sgn = 1 if isinstance(c, sp.StrictLessThan | sp.LessThan) else -1
-        strict = isinstance(c, sp.StrictLessThan | sp.StrictGreaterThan)
-
-        def rel(v):
-            d = _no_tm(diff(v)) * sgn  # the condition is d < 0 (strict) or d <= 0
-            if (d < 0) if strict else (d <= 0):
-                return True
-            if (d >= 0) if strict else (d > 0):
-                return False
-            return None
-
-        return rel
-    raise NoBallRule(f"unsupported condition {c}")
-
-
 def _regions(args, index) -> tuple | None:
     """``Piecewise((e1, x < c1), (e2, x <= c2), ..., (ek, True))`` with c1 <= c2 <= ... (the
     shape of the saturations (44)-(46)): the variable's position in ``index`` and each branch's
@@ -316,34 +282,20 @@ def _clip(a: arb, lo: arb | None, hi: arb | None) -> arb | None:
 
 
 def _piecewise(branches, regions):
-    if regions is not None:  # evaluate each branch on the part of the ball it covers
-        k, bounds = regions
-        ends = [tuple(None if e is None else rational_ball(e) for e in b) for b in bounds]
+    """Evaluate each branch on the part of the ball it covers (see :func:`_regions`)."""
+    k, bounds = regions
+    ends = [tuple(None if e is None else rational_ball(e) for e in b) for b in bounds]
 
-        def clipped(v):
-            hit = None
-            for (fe, _), (lo, hi) in zip(branches, ends, strict=True):
-                z = _clip(_no_tm(v[k]), lo, hi)
-                if z is not None:
-                    val = fe([*v[:k], z, *v[k + 1 :]])
-                    hit = val if hit is None else hull(hit, val)
-            return hit
-
-        return clipped
-
-    def f(v):
+    def clipped(v):
         hit = None
-        for fe, fc in branches:
-            c = fc(v)
-            if c is False:
-                continue
-            val = fe(v)
-            hit = val if hit is None else hull(hit, val)
-            if c is True:
-                return hit
-        return hit if hit is not None else arb("nan")
+        for fe, (lo, hi) in zip(branches, ends, strict=True):
+            z = _clip(_no_tm(v[k]), lo, hi)
+            if z is not None:
+                val = fe([*v[:k], z, *v[k + 1 :]])
+                hit = val if hit is None else hull(hit, val)
+        return hit
 
-    return f
+    return clipped
 
 
 def _compiler(index: dict, taylor: bool):
@@ -381,8 +333,13 @@ def _compiler(index: dict, taylor: bool):
             op = arb.min if isinstance(e, sp.Min) else arb.max
             f = _fold([build(t) for t in e.args], op)
         elif isinstance(e, sp.Piecewise):
-            branches = [(build(x), _cond(c, build)) for x, c in e.args]
-            f = _piecewise(branches, _regions(e.args, index))
+            regions = _regions(e.args, index)
+            if regions is not None:
+                f = _piecewise([build(x) for x, _ in e.args], regions)
+            else:  # other conditions (e.g. the saturation checker's D+sigma): loaded when met
+                from fpc_verify.kernel.arb_conditions import piecewise
+
+                f = piecewise(e.args, build)
         elif hasattr(type(e), "arb_eval"):
             parts, fn = [build(t) for t in e.args], type(e).arb_eval
             f = lambda v: fn(*(p(v) for p in parts))  # noqa: E731

@@ -1,0 +1,70 @@
+"""Piecewise expressions with general conditions, for the one compiler of :mod:`.arb`.
+
+A condition (``And``, ``Or``, ``Not``, ``<``, ``<=``, ``>``, ``>=`` between expressions) is
+three-valued over balls: True or False when the whole ball decides it, None when the ball
+meets both sides; a ball that meets several branches gets the hull of their values. The
+ordered chains ``x < c1``, ``x <= c2``, ... of the saturations (44)-(46) are clipped exactly by
+:mod:`.arb` itself; this module is loaded only for other conditions (e.g. the right-sided
+derivatives of the saturation checker), which no certificate's recheck meets.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+from flint import arb
+
+from fpc_verify.kernel.arb import NoBallRule, _no_tm, hull
+
+
+def _cond(c, build):
+    """Three-valued truth of a Piecewise condition over balls: True, False or None."""
+    if c is sp.true or c is sp.false:
+        val = c is sp.true
+        return lambda v: val
+    if isinstance(c, sp.And | sp.Or):
+        parts, is_and = [_cond(x, build) for x in c.args], isinstance(c, sp.And)
+
+        def junction(v):
+            vals = [p(v) for p in parts]
+            if is_and:
+                return False if False in vals else (True if all(x is True for x in vals) else None)
+            return True if True in vals else (False if all(x is False for x in vals) else None)
+
+        return junction
+    if isinstance(c, sp.Not):
+        inner = _cond(c.args[0], build)
+        return lambda v: None if inner(v) is None else not inner(v)
+    if isinstance(c, sp.StrictLessThan | sp.LessThan | sp.StrictGreaterThan | sp.GreaterThan):
+        diff = build(c.lhs - c.rhs)
+        sgn = 1 if isinstance(c, sp.StrictLessThan | sp.LessThan) else -1
+        strict = isinstance(c, sp.StrictLessThan | sp.StrictGreaterThan)
+
+        def rel(v):
+            d = _no_tm(diff(v)) * sgn  # the condition is d < 0 (strict) or d <= 0
+            if (d < 0) if strict else (d <= 0):
+                return True
+            if (d >= 0) if strict else (d > 0):
+                return False
+            return None
+
+        return rel
+    raise NoBallRule(f"unsupported condition {c}")
+
+
+def piecewise(args, build):
+    """``Piecewise(*args)`` over balls: the hull of the branches whose condition may hold."""
+    branches = [(build(x), _cond(c, build)) for x, c in args]
+
+    def f(v):
+        hit = None
+        for fe, fc in branches:
+            c = fc(v)
+            if c is False:
+                continue
+            val = fe(v)
+            hit = val if hit is None else hull(hit, val)
+            if c is True:
+                return hit
+        return hit if hit is not None else arb("nan")
+
+    return f
