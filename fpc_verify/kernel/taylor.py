@@ -20,6 +20,7 @@ elementary bounds:
 
 from __future__ import annotations
 
+from functools import cache
 from itertools import combinations_with_replacement
 
 from flint import arb, arb_series
@@ -35,17 +36,12 @@ def _mag(x) -> arb:
 class Tables:
     """Monomials of degree <= k in d variables and their multiplication table."""
 
-    _cache: dict[tuple[int, int], Tables] = {}
-
     def __init__(self, d: int, k: int):
         self.d, self.k = d, k
         monos = [(0,) * d]
         for m in range(1, k + 1):
             for combo in combinations_with_replacement(range(d), m):
-                e = [0] * d
-                for i in combo:
-                    e[i] += 1
-                monos.append(tuple(e))
+                monos.append(tuple(combo.count(i) for i in range(d)))
         self.monos = monos
         self.index = {e: i for i, e in enumerate(monos)}
         self.deg = [sum(e) for e in monos]
@@ -58,26 +54,15 @@ class Tables:
                 if self.deg[ia] + self.deg[ib] <= k:
                     row.append((ib, self.index[tuple(x + y for x, y in zip(ea, eb, strict=True))]))
             self.rows.append(row)
-        # Degree-2 structure for lower(): pure squares and mixed pairs.
-        self.square = {}
-        self.mixed = []
-        self.linear = {}
-        for i, e in enumerate(monos):
-            if self.deg[i] == 1:
-                self.linear[e.index(1)] = i
-            elif self.deg[i] == 2:
-                nz = [j for j, x in enumerate(e) if x]
-                if len(nz) == 1:
-                    self.square[nz[0]] = i
-                else:
-                    self.mixed.append((i, nz[0], nz[1]))
+        # Degree-2 structure for lower(): pure squares (per coordinate) and mixed pairs.
+        self.square = [self.index[tuple(2 * x for x in monos[v])] for v in self.var if k > 1]
+        self.mixed = [i for i, e in enumerate(monos) if self.deg[i] == 2 and max(e) == 1]
 
     @classmethod
+    @cache
     def get(cls, d: int, k: int) -> Tables:
-        t = cls._cache.get((d, k))
-        if t is None:
-            t = cls._cache[(d, k)] = Tables(d, k)
-        return t
+        """The tables of (d, k), built once."""
+        return cls(d, k)
 
 
 class Box:
@@ -163,9 +148,7 @@ class TM:
         return TM(c, self.R, self.ctx)
 
     def __rsub__(self, o):
-        c = [-a for a in self.c]
-        c[0] = c[0] + o
-        return TM(c, self.R, self.ctx)
+        return -self + o
 
     def __neg__(self):
         return TM([-a for a in self.c], self.R, self.ctx)
@@ -273,13 +256,13 @@ class TM:
         tab = self.ctx.tab
         rad, rp, c = self.ctx.radii, self.ctx.rpow, self.c
         lo = c[0] - self.R
-        for idx, _, _ in tab.mixed:
+        for idx in tab.mixed:
             lo = lo - _mag(c[idx]) * rp[idx]
         s = self.sums()
         for m in range(3, tab.k + 1):
             lo = lo - s[m]
         for i in range(tab.d):
-            b = c[tab.linear[i]]
+            b = c[tab.var[i]]
             a = c[tab.square[i]] if tab.k >= 2 else _ZERO
             ri = rad[i]
             mb = _mag(b)
