@@ -17,6 +17,7 @@ Soundness rules kept here:
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -207,18 +208,14 @@ CONST_PREC = 256
 
 def _constant(e: sp.Expr) -> arb:
     with ctx.workprec(max(ctx.prec, CONST_PREC)):
-        return _constant_at_precision(e)
-
-
-def _constant_at_precision(e: sp.Expr) -> arb:
-    if e.is_Rational:
-        return rational_ball(e)
-    if e.is_Float:
-        return hull(rational_ball(sp.Rational(e)), arb(str(e)))
-    if e is sp.pi:
-        return arb.pi()
-    if e is sp.E:
-        return arb(1).exp()
+        if e.is_Rational:
+            return rational_ball(e)
+        if e.is_Float:
+            return hull(rational_ball(sp.Rational(e)), arb(str(e)))
+        if e is sp.pi:
+            return arb.pi()
+        if e is sp.E:
+            return arb(1).exp()
     raise NoBallRule(f"unsupported constant {e}")
 
 
@@ -316,7 +313,7 @@ def _compiler(index: dict, taylor: bool):
             rest = build(sp.Mul(*e.args[1:]))
             f = lambda v: -rest(v)  # noqa: E731
         elif e.is_Add or e.is_Mul:
-            f = _fold([build(t) for t in e.args], (lambda a, b: a + b) if e.is_Add else _mul)
+            f = _fold([build(t) for t in e.args], operator.add if e.is_Add else operator.mul)
         elif e.is_Pow:
             if taylor and not (e.exp.is_Integer or (e.exp.is_Rational and e.exp.q == 2)):
                 raise NoBallRule(f"unsupported power for Taylor models: {e}")
@@ -349,10 +346,6 @@ def _compiler(index: dict, taylor: bool):
         return f
 
     return build
-
-
-def _mul(a, b):
-    return a * b
 
 
 def compile_arb(
@@ -394,8 +387,7 @@ def gsf_arb(gsf) -> Callable[[arb], arb]:
     compiled from its one definition (``gsf.expr``) by the one compiler."""
     from fpc_verify.model.saturation import X
 
-    f = compile_expr(gsf.expr, [X])
-    return lambda a: f(a)
+    return compile_expr(gsf.expr, [X])
 
 
 _SATURATIONS: dict[tuple, tuple] = {}
@@ -413,6 +405,5 @@ def saturation_arb(kind: str, L, M) -> tuple[Callable[[arb], arb], Callable[[arb
     key = (kind, sp.Rational(L), sp.Rational(M))
     if key not in _SATURATIONS:
         e = sigma_expr(kind, X, key[1], key[2])
-        f, df = compile_expr(e, [X]), compile_expr(sp.diff(e, X), [X])
-        _SATURATIONS[key] = (lambda a: f(a), lambda a: df(a))
+        _SATURATIONS[key] = (compile_expr(e, [X]), compile_expr(sp.diff(e, X), [X]))
     return _SATURATIONS[key]

@@ -5,7 +5,7 @@ three-valued over balls: True or False when the whole ball decides it, None when
 meets both sides; a ball that meets several branches gets the hull of their values. The
 ordered chains ``x < c1``, ``x <= c2``, ... of the saturations (44)-(46) are clipped exactly by
 :mod:`.arb` itself; this module is loaded only for other conditions (e.g. the right-sided
-derivatives of the saturation checker), which no certificate's recheck meets.
+derivatives of the saturation checker); a recheck of a bundled certificate never meets one.
 """
 
 from __future__ import annotations
