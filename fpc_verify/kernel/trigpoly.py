@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
+from itertools import product
 
 import sympy as sp
 from flint import arb, fmpq
@@ -56,24 +57,12 @@ def nf(p: Poly, n: int) -> Poly:
     """Normal form modulo c_i^2 = 1 - s_i^2 (every c_i to power <= 1)."""
     out: Poly = {}
     for mon, co in p.items():
-        terms = [(list(mon), co)]
-        for i in range(n):
-            new = []
-            for m, cf in terms:
-                e = m[2 * i + 1]
-                if e < 2:
-                    new.append((m, cf))
-                    continue
-                k = e // 2
-                m0 = list(m)
-                m0[2 * i + 1] = e % 2
-                # (1 - s^2)^k
-                for j in range(k + 1):
-                    mj = list(m0)
-                    mj[2 * i] += 2 * j
-                    new.append((mj, cf * math.comb(k, j) * (-1) ** j))
-            terms = new
-        for m, cf in terms:
+        ks = [mon[2 * i + 1] // 2 for i in range(n)]  # c_i^(2k + r) = c_i^r (1 - s_i^2)^k
+        for js in product(*(range(k + 1) for k in ks)):
+            m = [x + 2 * js[i // 2] if i % 2 == 0 else x % 2 for i, x in enumerate(mon)]
+            cf = co
+            for k, j in zip(ks, js, strict=True):
+                cf = cf * math.comb(k, j) * (-1) ** j
             t = tuple(m)
             out[t] = out.get(t, fmpq(0)) + cf
     return {m: c for m, c in out.items() if c != 0}
