@@ -70,14 +70,18 @@ def check_arb(robot: Robot, w: dict) -> tuple[bool, str]:
         return False, f"{claim}: matrix not positive definite at the anchor"
     if claim == "detJ_min" and not t > 0:
         return False, "det J threshold must be positive"
-    req = w.get("requires")
-    if claim in ("mu_m", "mu_M", "f_m", "f_M"):
-        if not req or req.get("claim") != "detJ_min" or not _same_box(req["box"], box):
-            return False, f"{claim}: the congruence argument needs a det J witness on the box"
-        ok, msg = check_arb(robot, req)
-        if not ok:
-            return False, f"{claim}: det J witness: {msg}"
+    if claim in ("mu_m", "mu_M", "f_m", "f_M") and (bad := _det_j(robot, claim, w, box)):
+        return False, bad
     return True, f"{claim} threshold {t:.9g} re-proved on {total} leaves"
+
+
+def _det_j(robot: Robot, claim: str, w: dict, box) -> str | None:
+    """The det J witness the congruence argument needs: None if it re-proves, else why not."""
+    req = w.get("requires")
+    if not req or req.get("claim") != "detJ_min" or not _same_box(req["box"], box):
+        return f"{claim}: the congruence argument needs a det J witness on the box"
+    ok, msg = check_arb(robot, req)
+    return None if ok else f"{claim}: det J witness: {msg}"
 
 
 def recheck_bound(
@@ -133,13 +137,8 @@ def recheck_bound(
         if (side == "lower" and float(value) > t) or (side == "upper" and float(value) < t):
             return False, f"{name}: stated {side} bound {value} not implied by threshold {t}"
         ok, msg = check_sos(robot, w) if kind == "sos" else check_arb(robot, w)
-        req = w.get("requires")
-        if ok and kind == "sos":
-            if not req or req.get("claim") != "detJ_min" or not _same_box(req["box"], w["box"]):
-                return False, f"{name}: the congruence argument needs a det J witness on the box"
-            r_ok, r_msg = check_arb(robot, req)
-            if not r_ok:
-                return False, f"{name}: det J witness: {r_msg}"
+        if ok and kind == "sos" and (bad := _det_j(robot, name, w, w["box"])):
+            return False, bad
         msg = f"{name}: {msg}"
     else:
         return False, f"{name}: unknown witness kind {kind!r}"
