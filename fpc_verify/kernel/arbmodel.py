@@ -39,12 +39,13 @@ class ArbModel:
     def _J(self):
         return self._compile(list(self.joint.J))
 
+    def _derivatives(self, M):
+        """dM/dq_1, ..., dM/dq_n, each flattened row by row."""
+        return self._compile([e for qk in self.q for e in M.diff(qk)])
+
     @cached_property
     def _dJ(self):
-        J = self.joint.J
-        return self._compile(
-            [J[i, j].diff(qk) for qk in self.q for i in range(self.n) for j in range(self.n)]
-        )
+        return self._derivatives(self.joint.J)
 
     @cached_property
     def _H(self):
@@ -52,10 +53,7 @@ class ArbModel:
 
     @cached_property
     def _dH(self):
-        H = self.joint.H
-        return self._compile(
-            [H[i, j].diff(qk) for qk in self.q for i in range(self.n) for j in range(self.n)]
-        )
+        return self._derivatives(self.joint.H)
 
     @cached_property
     def _g(self):
