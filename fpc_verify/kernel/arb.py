@@ -74,10 +74,8 @@ def hull(a: arb, b: arb) -> arb:
 
 def ball(value: float | int | Fraction) -> arb:
     """A ball containing ``value`` as a binary float and as the decimal it prints as."""
-    if isinstance(value, Fraction):
-        return arb(fmpq(value.numerator, value.denominator))
-    if isinstance(value, int):
-        return arb(value)
+    if isinstance(value, Fraction | int):
+        return rational_ball(value)
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"not a finite number: {value!r}")
@@ -114,9 +112,6 @@ class Enclosure:
 
     def to_dict(self) -> dict[str, float]:
         return {"value": self.value, "lower": self.lower, "upper": self.upper}
-
-    def arb(self) -> arb:
-        return interval(self.lower, self.upper)
 
 
 # --------------------------------------------------------------------------- sympy -> arb

@@ -141,11 +141,7 @@ class TM:
     __radd__ = __add__
 
     def __sub__(self, o):
-        if isinstance(o, TM):
-            return TM([a - b for a, b in zip(self.c, o.c, strict=True)], self.R + o.R, self.ctx)
-        c = list(self.c)
-        c[0] = c[0] - o
-        return TM(c, self.R, self.ctx)
+        return self + (-o)  # negation is exact, so a + (-b) is the ball a - b
 
     def __rsub__(self, o):
         return -self + o
@@ -162,8 +158,7 @@ class TM:
 
     def nonzero(self) -> list[int]:
         """Indices of the coefficients that are not exactly zero."""
-        s = self.sums()  # computes _nz as a side effect
-        del s
+        self.sums()  # computes _nz as a side effect
         return self._nz
 
     def __mul__(self, o):
