@@ -91,13 +91,7 @@ def phi_for(model: ArbModel, name: str, t: float, sign: int = 1, face: int = 0) 
         s = arb(sign)
         return lambda z: s * model.detJ(z) - T
     if name in MATRIX:
-        which, side = MATRIX[name]
-        A = model.H if which == "H" else model.F
-
-        def phi(z):
-            return la.det(_pencil(model, A, z, T, side))
-
-        return phi
+        return lambda z: la.det(_pencil(model, name, z, T))
     if name.startswith("B_g"):
         i = int(name[3:]) - 1
         T2 = T * T
@@ -115,19 +109,16 @@ def phi_for(model: ArbModel, name: str, t: float, sign: int = 1, face: int = 0) 
 
         return phi_velocity(model, name, T, face)
     if name == "k_F":
-
-        def phi(z):
-            return la.det(_frobenius_matrix(model, z, T))
-
-        return phi
+        return lambda z: la.det(_frobenius_matrix(model, z, T))
     raise KeyError(name)
 
 
-def _pencil(model: ArbModel, A, z, T, side: str):
-    """H - t J^T J (lower) or t J^T J - H (upper), and the same with F."""
-    JtJ = la.gram(model.J(z))
-    M = la.sub(A(z), la.scale(JtJ, T)) if side == "lower" else la.sub(la.scale(JtJ, T), A(z))
-    return _symmetrise(M)
+def _pencil(model: ArbModel, name: str, z, T):
+    """H - t J^T J (lower) or t J^T J - H (upper), and the same with F (see :data:`MATRIX`)."""
+    which, side = MATRIX[name]
+    A = (model.H if which == "H" else model.F)(z)
+    tJtJ = la.scale(la.gram(model.J(z)), T)
+    return _symmetrise(la.sub(A, tJtJ) if side == "lower" else la.sub(tJtJ, A))
 
 
 def _symmetrise(M):
@@ -181,9 +172,7 @@ def anchor_matrix(model: ArbModel, name: str, t: float, z: list, face: int = 0):
     """The matrix whose positive definiteness at one point completes a determinant test."""
     T = arb(t)
     if name in MATRIX:
-        which, side = MATRIX[name]
-        A = model.H if which == "H" else model.F
-        return _pencil(model, A, z, T, side)
+        return _pencil(model, name, z, T)
     if name == "k_c34":
         from fpc_verify.kernel.velocity import kc34_matrix
 
