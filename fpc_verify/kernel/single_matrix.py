@@ -157,10 +157,9 @@ def recheck(c: dict, c_attained: dict | None, given: dict) -> SdpResult:
     sup, encQ = forms
     eps_star = given.get("eps_solver")
     eps0, alpha = given.get("eps_M_sdp"), given.get("alpha")
-    if eps0 is None or alpha is None:
-        ev = _evidence(eps_star, "no candidate eps verified in ball arithmetic", sup)
-        return SdpResult(NOT_REFUTED, None, None, eps_star, sup, encQ, ev)
-    ok, ev = verify(float(eps0), float(alpha), c)
+    ok, ev = False, "no candidate eps verified in ball arithmetic"
+    if eps0 is not None and alpha is not None:
+        ok, ev = verify(float(eps0), float(alpha), c)
     ev = _evidence(eps_star, ("verified: " if ok else "") + ev, sup)
     if not ok:
         return SdpResult(NOT_REFUTED, None, None, eps_star, sup, encQ, ev)
