@@ -38,31 +38,20 @@ def pencil(robot: Robot, claim: str) -> tuple[list[list[Poly]], list[list[Poly]]
     n = robot.n
     A = jm.H if claim.startswith("mu") else jm.F
     B = jm.J.T * jm.J
-    out = []
-    for M in (A, B):
-        rows = []
-        for i in range(n):
-            row = []
-            for j in range(n):
-                p = trig_poly(M[i, j], robot.q, n)
-                if p is None:
-                    return None
-                row.append(nf(p, n))
-            rows.append(row)
-        out.append(rows)
-    return out[0], out[1]
+    polys = [[[trig_poly(M[i, j], robot.q, n) for j in range(n)] for i in range(n)] for M in (A, B)]
+    if any(p is None for P in polys for row in P for p in row):
+        return None
+    return tuple([[nf(p, n) for p in row] for row in P] for P in polys)
 
 
 def target(A, B, mu: fmpq, side: str, n: int) -> list[list[Poly]]:
-    s = -1 if side == "lower" else 1
-    out = []
-    for i in range(n):
-        row = []
-        for j in range(n):
-            mb = {m: c * mu for m, c in B[i][j].items()}
-            row.append(_add(mb, A[i][j], -1) if s == 1 else _add(A[i][j], mb, -1))
-        out.append(row)
-    return out
+    """P = A - mu B (lower claims) or mu B - A (upper claims), entry by entry."""
+
+    def entry(a: Poly, b: Poly) -> Poly:
+        mb = {m: c * mu for m, c in b.items()}
+        return _add(a, mb, -1) if side == "lower" else _add(mb, a, -1)
+
+    return [[entry(A[i][j], B[i][j]) for j in range(n)] for i in range(n)]
 
 
 def check_sos(robot: Robot, w: dict) -> tuple[bool, str]:
