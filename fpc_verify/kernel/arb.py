@@ -21,6 +21,7 @@ import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import reduce
 
 import sympy as sp
 from flint import arb, ctx, fmpq
@@ -235,13 +236,7 @@ def _no_tm(a):
 
 
 def _fold(parts, op):
-    def f(v):
-        r = parts[0](v)
-        for g in parts[1:]:
-            r = op(r, g(v))
-        return r
-
-    return f
+    return lambda v: reduce(op, (g(v) for g in parts))  # op(op(p0, p1), p2)...
 
 
 def _regions(args, index) -> tuple | None:
