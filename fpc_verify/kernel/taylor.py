@@ -20,8 +20,9 @@ elementary bounds:
 
 from __future__ import annotations
 
-from functools import cache
+from functools import cache, reduce
 from itertools import combinations_with_replacement
+from operator import mul
 
 from flint import arb, arb_series
 
@@ -73,14 +74,11 @@ class Box:
     def __init__(self, radii: list[arb], k: int):
         self.radii = list(radii)
         self.tab = Tables.get(len(radii), k)
-        rp = []
-        for e in self.tab.monos:
-            p = _ONE
-            for ri, x in zip(self.radii, e, strict=True):
-                if x:
-                    p = p * ri**x
-            rp.append(p)
-        self.rpow = rp
+        # r^alpha = 1 * r_1^alpha_1 * r_2^alpha_2 ..., the factors with alpha_i = 0 skipped
+        self.rpow = [
+            reduce(mul, (r**x for r, x in zip(self.radii, e, strict=True) if x), _ONE)
+            for e in self.tab.monos
+        ]
 
 
 class TM:
