@@ -158,14 +158,9 @@ def _frobenius_matrix(model: ArbModel, z, T):
     """t^2 I - G(q), G_kl = <T_k, T_l>_F: v^T G v = ||C_x(q, v)||_F^2 >= ||C_x(q, v)||_2^2."""
     Tk = _tensor(model, z)
     n = model.n
-    flat = [[x for row in M for x in row] for M in Tk]
+    G = la.gram(la.transpose([[x for row in M for x in row] for M in Tk]))  # <T_k, T_l>_F
     s = T * T
-    out = [[None] * n for _ in range(n)]
-    for k in range(n):
-        for l in range(k, n):
-            g = la.dot(flat[k], flat[l])
-            out[k][l] = out[l][k] = (s - g) if k == l else -g
-    return out
+    return [[(s - G[k][l]) if k == l else -G[k][l] for l in range(n)] for k in range(n)]
 
 
 def anchor_matrix(model: ArbModel, name: str, t: float, z: list, face: int = 0):
