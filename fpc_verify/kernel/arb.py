@@ -126,10 +126,10 @@ class Enclosure:
 # * + and * fold left; a leading -1 is an exact negation (keeps a clipped ball clipped);
 # * powers: integer (even powers of a ball through |b|, so they stay >= 0), half-integer
 #   (sqrt), other rational (arb ** fmpq), symbolic (exp(e log b)); negative -> reciprocal;
-# * the functions of :data:`UNARY`; Min, Max; Piecewise (an ordered chain x < c1, x <= c2, ...
-#   clips the ball to each branch; other conditions are three-valued, :mod:`.arb_conditions`:
-#   a ball that meets several branches gets the hull of their values); a function class with a
-#   static ``arb_eval(*balls)`` (e.g. a concrete saturation) is evaluated by it;
+# * the functions of :data:`UNARY`; Piecewise (an ordered chain x < c1, x <= c2, ... clips the
+#   ball to each branch); sign, Min, Max and Piecewise with other conditions (three-valued: a
+#   ball that meets several branches gets the hull of their values) in :mod:`.arb_nonsmooth`;
+#   a function class with a static ``arb_eval(*balls)`` (e.g. a saturation) is evaluated by it;
 # * Taylor models (:mod:`.taylor`) take the smooth subset (``taylor=True`` refuses the rest at
 #   compile time).
 #
@@ -148,18 +148,6 @@ def _abs(a):
     if a <= 0:
         return -a
     return arb(0).union(a.abs_upper())
-
-
-def _sign(a):
-    if isinstance(a, TM):
-        raise NoBallRule("sign of a Taylor model")
-    if a > 0:
-        return arb(1)
-    if a < 0:
-        return arb(-1)
-    if a.is_exact() and a.is_zero():
-        return arb(0)
-    return (arb(0) if a >= 0 else arb(-1)).union(arb(0) if a <= 0 else arb(1))
 
 
 def _fn(ball_fn, tm_fn=None):
@@ -186,7 +174,6 @@ UNARY = {
     sp.cosh: _fn(arb.cosh),
     sp.sech: _fn(lambda a: 1 / a.cosh()),
     sp.Abs: _fn(_abs),
-    sp.sign: _fn(_sign),
 }
 _SQRT = _fn(arb.sqrt, lambda x: x.compose("sqrt"))
 
@@ -316,17 +303,12 @@ def _compiler(index: dict, taylor: bool):
             f = lambda v: fn(a0(v))  # noqa: E731
         elif taylor:
             raise NoBallRule(f"unsupported for Taylor models: {type(e).__name__} ({e})")
-        elif isinstance(e, sp.Min | sp.Max):
-            op = arb.min if isinstance(e, sp.Min) else arb.max
-            f = _fold([build(t) for t in e.args], op)
-        elif isinstance(e, sp.Piecewise):
-            regions = _regions(e.args, index)
-            if regions is not None:
-                f = _piecewise([build(x) for x, _ in e.args], regions)
-            else:  # other conditions (e.g. the saturation checker's D+sigma): loaded when met
-                from fpc_verify.kernel.arb_conditions import piecewise
+        elif isinstance(e, sp.Piecewise) and (regions := _regions(e.args, index)) is not None:
+            f = _piecewise([build(x) for x, _ in e.args], regions)
+        elif isinstance(e, sp.sign | sp.Min | sp.Max | sp.Piecewise):  # rare: loaded when met
+            from fpc_verify.kernel.arb_nonsmooth import nonsmooth_rule
 
-                f = piecewise(e.args, build)
+            f = nonsmooth_rule(e, build)
         elif hasattr(type(e), "arb_eval"):
             parts, fn = [build(t) for t in e.args], type(e).arb_eval
             f = lambda v: fn(*(p(v) for p in parts))  # noqa: E731

@@ -1,11 +1,13 @@
-"""Piecewise expressions with general conditions, for the one compiler of :mod:`.arb`.
+"""The non-smooth rules of the one compiler of :mod:`.arb` that no bundled certificate needs.
 
-A condition (``And``, ``Or``, ``Not``, ``<``, ``<=``, ``>``, ``>=`` between expressions) is
-three-valued over balls: True or False when the whole ball decides it, None when the ball
-meets both sides; a ball that meets several branches gets the hull of their values. The
-ordered chains ``x < c1``, ``x <= c2``, ... of the saturations (44)-(46) are clipped exactly by
-:mod:`.arb` itself; this module is loaded only for other conditions (e.g. the right-sided
-derivatives of the saturation checker); a recheck of a bundled certificate never meets one.
+``sign``, ``Min``, ``Max`` (a user saturation may be written with them) and ``Piecewise`` with
+general conditions: a condition (``And``, ``Or``, ``Not``, ``<``, ``<=``, ``>``, ``>=`` between
+expressions) is three-valued over balls, True or False when the whole ball decides it, None
+when the ball meets both sides; a ball that meets several branches gets the hull of their
+values. The ordered chains ``x < c1``, ``x <= c2``, ... of the saturations (44)-(46) are
+clipped exactly by :mod:`.arb` itself. :mod:`.arb` imports this module when it meets one of
+these constructs (e.g. the saturation checker's right-sided derivatives); a recheck of a
+bundled certificate never does.
 """
 
 from __future__ import annotations
@@ -13,7 +15,29 @@ from __future__ import annotations
 import sympy as sp
 from flint import arb
 
-from fpc_verify.kernel.arb import NoBallRule, _no_tm, hull
+from fpc_verify.kernel.arb import TM, NoBallRule, _fold, _no_tm, hull
+
+
+def _sign(a):
+    if isinstance(a, TM):
+        raise NoBallRule("sign of a Taylor model")
+    if a > 0:
+        return arb(1)
+    if a < 0:
+        return arb(-1)
+    if a.is_exact() and a.is_zero():
+        return arb(0)
+    return (arb(0) if a >= 0 else arb(-1)).union(arb(0) if a <= 0 else arb(1))
+
+
+def nonsmooth_rule(e, build):
+    """The evaluator of ``sign(a)``, ``Min(...)``, ``Max(...)`` or a general ``Piecewise``."""
+    if isinstance(e, sp.sign):
+        a0 = build(e.args[0])
+        return lambda v: _sign(a0(v))
+    if isinstance(e, sp.Min | sp.Max):
+        return _fold([build(t) for t in e.args], arb.min if isinstance(e, sp.Min) else arb.max)
+    return piecewise(e.args, build)
 
 
 def _cond(c, build):
