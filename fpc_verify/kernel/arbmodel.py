@@ -13,7 +13,7 @@ models) and returns lists: enclosures of the exact functions.
 
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cached_property, reduce
 
 import sympy as sp
 
@@ -119,10 +119,7 @@ class ArbModel:
             N.append(la.matmul(JinvT, la.matmul(M, Jinv)))
         T = []
         for k in range(n):
-            Tk = la.scale(N[0], Jinv[0][k])
-            for l in range(1, n):
-                Tk = la.add(Tk, la.scale(N[l], Jinv[l][k]))
-            T.append(Tk)
+            T.append(reduce(la.add, (la.scale(N[l], Jinv[l][k]) for l in range(n))))
         return T
 
 

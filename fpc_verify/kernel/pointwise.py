@@ -29,11 +29,6 @@ def _task_matrix(model: ArbModel, which: str, q) -> list[list[arb]]:
     return la.matmul(la.transpose(Jinv), la.matmul(A, Jinv))
 
 
-def _rayleigh(M, u) -> arb:
-    ua = _arbs(u)
-    return la.dot(ua, la.matvec(M, ua)) / la.dot(ua, ua)
-
-
 def other_side(model: ArbModel, name: str, q, v=None) -> tuple[float | None, dict]:
     """A rigorous bound of the extreme from the side opposite to ``side``, and how it was got.
 
@@ -51,7 +46,8 @@ def other_side(model: ArbModel, name: str, q, v=None) -> tuple[float | None, dic
         w, U = np.linalg.eigh((Mf + Mf.T) / 2)
         u = U[:, 0] if name.endswith("_m") else U[:, -1]
         data["u"] = [float(x) for x in u]
-        r = _rayleigh(M, u)
+        ua = _arbs(u)  # Rayleigh quotient u^T M u / u^T u
+        r = la.dot(ua, la.matvec(M, ua)) / la.dot(ua, ua)
         return (hi_float(r) if name.endswith("_m") else lo_float(r)), data
     if name.startswith("B_g"):
         return lo_float(abs(model.g(qa)[int(name[3:]) - 1])), data

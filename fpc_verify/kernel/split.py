@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from fpc_verify.kernel.interval import Box, Phi, proved_lower, taylor_model
-from fpc_verify.kernel.taylor import TM, _mag
+from fpc_verify.kernel.taylor import TM
 
 
 @dataclass
@@ -69,7 +69,7 @@ def looseness(tm: TM, rel: list[float]) -> list[float]:
     for i, e in enumerate(tab.monos):
         if tab.deg[i] < 2 or (tab.deg[i] == 2 and max(e) == 2) or tm.c[i].is_zero():
             continue
-        w = float(_mag(tm.c[i]) * rp[i])
+        w = float(tm.c[i].abs_upper() * rp[i])
         for j, x in enumerate(e):
             if x:
                 out[j] += w

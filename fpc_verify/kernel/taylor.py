@@ -30,10 +30,6 @@ _ZERO = arb(0)
 _ONE = arb(1)
 
 
-def _mag(x) -> arb:
-    return x.abs_upper()
-
-
 class Tables:
     """Monomials of degree <= k in d variables and their multiplication table."""
 
@@ -111,13 +107,13 @@ class TM:
             s = [_ZERO] * (tab.k + 1)
             rp = self.ctx.rpow
             deg = tab.deg
-            s[0] = _mag(self.c[0])
+            s[0] = self.c[0].abs_upper()
             nz = [0] if not self.c[0].is_zero() else []
             for i in range(1, tab.M):
                 c = self.c[i]
                 if not c.is_zero():
                     nz.append(i)
-                    s[deg[i]] = s[deg[i]] + _mag(c) * rp[i]
+                    s[deg[i]] = s[deg[i]] + c.abs_upper() * rp[i]
             self._s = s
             self._nz = nz
         return s
@@ -152,7 +148,7 @@ class TM:
             s = arb(s)  # an int or float constant: exact
         if s.is_zero():
             return _ZERO
-        return TM([a * s for a in self.c], self.R * _mag(s), self.ctx)
+        return TM([a * s for a in self.c], self.R * s.abs_upper(), self.ctx)
 
     def nonzero(self) -> list[int]:
         """Indices of the coefficients that are not exactly zero."""
@@ -206,7 +202,7 @@ class TM:
             out = out + power._scale(coef[m])
             if m < k:
                 power = power * u
-        return TM(out.c, out.R + _mag(rem) * U ** (k + 1), self.ctx)
+        return TM(out.c, out.R + rem.abs_upper() * U ** (k + 1), self.ctx)
 
     def reciprocal(self) -> TM:
         return self.compose("inv")
@@ -250,7 +246,7 @@ class TM:
         rad, rp, c = self.ctx.radii, self.ctx.rpow, self.c
         lo = c[0] - self.R
         for idx in tab.mixed:
-            lo = lo - _mag(c[idx]) * rp[idx]
+            lo = lo - c[idx].abs_upper() * rp[idx]
         s = self.sums()
         for m in range(3, tab.k + 1):
             lo = lo - s[m]
@@ -258,7 +254,7 @@ class TM:
             b = c[tab.var[i]]
             a = c[tab.square[i]] if tab.k >= 2 else _ZERO
             ri = rad[i]
-            mb = _mag(b)
+            mb = b.abs_upper()
             edge = a.lower().min(_ZERO) * ri * ri - mb * ri  # valid for any sign of a
             if a > 0:
                 if mb >= 2 * a * ri:  # vertex outside: the minimum is at an endpoint
