@@ -51,26 +51,23 @@ def _round(x: arb, down: bool) -> float:
 
 def lo_float(a: arb | TM) -> float:
     """The largest float <= every point of the ball or Taylor model (-inf when unbounded)."""
-    a = a.range() if isinstance(a, TM) else a
-    if not a.is_finite():
-        return -math.inf
-    return _round(a.lower(), True)
+    return _outward(a, True)
 
 
 def hi_float(a: arb | TM) -> float:
     """The smallest float >= every point of the ball or Taylor model (+inf when unbounded)."""
+    return _outward(a, False)
+
+
+def _outward(a: arb | TM, down: bool) -> float:
     a = a.range() if isinstance(a, TM) else a
     if not a.is_finite():
-        return math.inf
-    return _round(a.upper(), False)
+        return -math.inf if down else math.inf
+    return _round(a.lower() if down else a.upper(), down)
 
 
 def mid_float(a: arb) -> float:
     return float(a.mid()) if a.is_finite() else math.nan
-
-
-def hull(a: arb, b: arb) -> arb:
-    return a.union(b)
 
 
 def ball(value: float | int | Fraction) -> arb:
@@ -80,14 +77,14 @@ def ball(value: float | int | Fraction) -> arb:
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"not a finite number: {value!r}")
-    return hull(arb(v), arb(repr(v)))
+    return arb(v).union(arb(repr(v)))
 
 
 def interval(lo: float, hi: float) -> arb:
     """A ball containing the real interval [lo, hi] (floats taken exactly)."""
     if lo > hi:
         raise ValueError(f"empty interval [{lo}, {hi}]")
-    return hull(arb(lo), arb(hi))
+    return arb(lo).union(arb(hi))
 
 
 def rational_ball(r) -> arb:
@@ -194,7 +191,7 @@ def _constant(e: sp.Expr) -> arb:
         if e.is_Rational:
             return rational_ball(e)
         if e.is_Float:
-            return hull(rational_ball(sp.Rational(e)), arb(str(e)))
+            return rational_ball(sp.Rational(e)).union(arb(str(e)))
         if e is sp.pi:
             return arb.pi()
         if e is sp.E:
@@ -266,7 +263,7 @@ def _piecewise(branches, regions):
             z = _clip(_no_tm(v[k]), lo, hi)
             if z is not None:
                 val = fe([*v[:k], z, *v[k + 1 :]])
-                hit = val if hit is None else hull(hit, val)
+                hit = val if hit is None else hit.union(val)
         return hit
 
     return clipped

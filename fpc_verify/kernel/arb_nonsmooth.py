@@ -15,7 +15,7 @@ from __future__ import annotations
 import sympy as sp
 from flint import arb
 
-from fpc_verify.kernel.arb import TM, NoBallRule, _fold, _no_tm, hull
+from fpc_verify.kernel.arb import TM, NoBallRule, _fold, _no_tm
 
 
 def _sign(a):
@@ -86,7 +86,7 @@ def piecewise(args, build):
             if c is False:
                 continue
             val = fe(v)
-            hit = val if hit is None else hull(hit, val)
+            hit = val if hit is None else hit.union(val)
             if c is True:
                 return hit
         return hit if hit is not None else arb("nan")

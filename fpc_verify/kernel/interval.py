@@ -16,6 +16,7 @@ where, when to stop) are search: :mod:`fpc_verify.search.bisection`.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 
 from flint import arb
@@ -63,16 +64,11 @@ def bisect(b: Box, k: int) -> tuple[Box, Box]:
 
 
 def tokens(tree: str) -> list[str]:
-    out, i = [], 0
-    while i < len(tree):
-        if tree[i] == "(":
-            j = tree.index(")", i)
-            out.append(tree[i + 1 : j])
-            i = j + 1
-        else:
-            out.append(tree[i])
-            i += 1
-    return out
+    """``(k)`` or one character per token; an unclosed ``(`` is malformed."""
+    found = re.findall(r"\(([^)]*)\)|([^(])|(\()", tree)
+    if any(unclosed for _, _, unclosed in found):
+        raise ValueError("substring not found")  # the message recheck has always printed
+    return [group or char for group, char, _ in found]
 
 
 def leaves_of(tree: str, box: Box) -> list[Box]:

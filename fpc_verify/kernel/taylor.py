@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from functools import cache, reduce
 from itertools import combinations_with_replacement
-from operator import mul
+from operator import add, mul
 
 from flint import arb, arb_series
 
@@ -120,10 +120,7 @@ class TM:
 
     def bound(self) -> arb:
         """|f| over the box: |P| + R."""
-        t = self.R
-        for x in self.sums():
-            t = t + x
-        return t
+        return reduce(add, self.sums(), self.R)  # R + |c_0| + S_1 + ... in this order
 
     def __add__(self, o):
         if isinstance(o, TM):
