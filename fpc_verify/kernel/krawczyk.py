@@ -125,10 +125,7 @@ def verify(
         return Equilibrium.unproved(NOT_REFUTED, xl, xu, unique, radius, ev, q_star=q_star)
     ql = tuple(v - radius for v in q_star)
     qu = tuple(v + radius for v in q_star)
-    margin = min(
-        min(l_ - w[0] for l_, w in zip(ql, W, strict=True)),
-        min(w[1] - u for u, w in zip(qu, W, strict=True)),
-    )
+    margin = min(min(l_ - w[0], w[1] - u) for l_, u, w in zip(ql, qu, W, strict=True))
     status = PROVED if margin > 0 else NOT_REFUTED
     ev = (
         where

@@ -46,11 +46,7 @@ def trig_poly(expr: sp.Expr, q, n: int) -> Poly | None:
         return None
     if P.free_symbols - set(gens):
         return None
-    out: Poly = {}
-    for mon, co in P.terms():
-        co = sp.Rational(co)
-        out[tuple(mon)] = fmpq(int(co.p), int(co.q))
-    return out
+    return {tuple(mon): fmpq(int(co.p), int(co.q)) for mon, co in P.terms()}  # co: Rational
 
 
 def nf(p: Poly, n: int) -> Poly:
