@@ -57,10 +57,7 @@ def proved_lower(out) -> float:
 def bisect(b: Box, k: int) -> tuple[Box, Box]:
     lo, hi = b[k]
     m = split_point(lo, hi)
-    left, right = list(b), list(b)
-    left[k] = (lo, m)
-    right[k] = (m, hi)
-    return left, right
+    return [*b[:k], (lo, m), *b[k + 1 :]], [*b[:k], (m, hi), *b[k + 1 :]]
 
 
 def tokens(tree: str) -> list[str]:

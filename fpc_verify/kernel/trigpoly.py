@@ -106,8 +106,6 @@ def _gram_poly(G: list[list[fmpq]], basis, n: int) -> list[list[Poly]]:
             for k in range(N):
                 for l in range(N):
                     c = G[a * N + k][b * N + l]
-                    if c == 0:
-                        continue
                     m = tuple(x + y for x, y in zip(basis[k], basis[l], strict=True))
                     p[m] = p.get(m, fmpq(0)) + c
             out[a][b] = nf(p, n)
