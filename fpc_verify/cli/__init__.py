@@ -28,7 +28,7 @@ from pathlib import Path  # noqa: E402
 
 from fpc_verify import __version__  # noqa: E402
 from fpc_verify.errors import InputError  # noqa: E402
-from fpc_verify.limits import check_count, clip, exceeded, limit  # noqa: E402
+from fpc_verify.limits import clip, exceeded, limit  # noqa: E402
 
 
 def _command_modules(argv: Sequence[str] = ()):
@@ -93,6 +93,8 @@ def _check_common(args: argparse.Namespace) -> None:
                     f"directory {clip(str(out.parent))!r} does not exist",
                 )
         if dest in _COUNTS and value is not None:
+            from fpc_verify.model.scenario_input import check_count
+
             check_count(value, "command line", _flag(dest), _COUNTS[dest])
         if isinstance(value, float) and not math.isfinite(value):
             raise InputError("command line", _flag(dest), f"must be finite, got {value}")

@@ -16,8 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from fpc_verify.errors import InputError
-from fpc_verify.limits import check_count, clip
+from fpc_verify.limits import clip
 from fpc_verify.model.scenario import load_scenario
+from fpc_verify.model.scenario_input import check_count
 from fpc_verify.sim.simulate import (
     CONTROLLERS,
     SimOptions,

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from fpc_verify.errors import InputError
-from fpc_verify.limits import LIMITS, exceeded, limit
+from fpc_verify.limits import exceeded, limit
 
 
 def read_bytes_limited(
@@ -41,7 +41,7 @@ def read_bytes_limited(
         Missing, not a regular file, unreadable, or too large.
     """
     src = str(path)
-    size_limit = int(LIMITS[limit_name].value)
+    size_limit = int(limit(limit_name))
     try:
         st = os.stat(path)
     except FileNotFoundError:

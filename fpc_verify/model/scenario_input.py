@@ -1,7 +1,8 @@
 """The parts of the scenario loader that only some inputs need.
 
-``--set section.key=value`` overrides, ``--workspace`` strings, the blame of an error on the
-command-line option it came from, and wall-frame gains written by axis name. Imported by
+``--set section.key=value`` overrides, ``--workspace`` strings, integer options (``--samples``),
+the blame of an error on the command-line option it came from, and wall-frame gains written by
+axis name. Imported by
 :func:`fpc_verify.model.scenario.load_scenario` only when such an input is given, so that the
 loader a recheck of a plain certificate runs stays small.
 """
@@ -15,6 +16,17 @@ from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
 from fpc_verify.model.scenario import GAIN_KEYS, WALL_AXES
 from fpc_verify.model.tomlio import Table, _loads, check_number
+
+
+def check_count(value: int, source: str, field: str, name: str, lo: int = 1) -> int:
+    """An integer option such as ``--samples``: ``lo <= value <= limit``."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise InputError(source, field, f"expected an integer, got {type(value).__name__}")
+    if value < lo:
+        raise InputError(source, field, f"must be an integer >= {lo}, got {value}")
+    if value > limit(name):
+        raise exceeded(source, field, f"{value} is too large", name)
+    return value
 
 
 def parse_value(text: str, source: str, field: str) -> Any:

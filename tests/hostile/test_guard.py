@@ -4,6 +4,7 @@ fixed exit status; negative values after options; the limits table in the docs."
 from __future__ import annotations
 
 import argparse
+import re
 import warnings
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import pytest
 
 from fpc_verify.cli import INTERNAL, INTERRUPTED, _guarded, join_negative_values
 from fpc_verify.errors import InputError
-from fpc_verify.limits import LIMITS, markdown_table
+from fpc_verify.limits import LIMITS, shown
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -130,9 +131,8 @@ def test_join_negative_values_parses():
 def test_limits_table_in_docs():
     """docs/file-format.md has the table of every limit, as fpc_verify.limits states them."""
     doc = (ROOT / "docs" / "file-format.md").read_text()
-    assert markdown_table() in doc
-    for name in LIMITS:
-        assert f"`{name}`" in doc
+    rows = re.findall(r"^\| `(max_\w+)` \| ([^|]+) \| [^|]+ \|$", doc, re.M)
+    assert rows == [(name, shown(name)) for name in LIMITS]
 
 
 def test_ctrl_c_is_one_line(hostile):

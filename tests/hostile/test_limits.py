@@ -13,10 +13,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fpc_verify.errors import InputError
-from fpc_verify.limits import LIMITS, check_count, clip
+from fpc_verify.limits import LIMITS, clip
 from fpc_verify.model.expr import number, parse_expr
 from fpc_verify.model.files import read_json_limited, read_text_limited
-from fpc_verify.model.scenario_input import parse_value
+from fpc_verify.model.scenario_input import check_count, parse_value
 
 Q = sp.Symbol("q", real=True)
 
@@ -37,14 +37,14 @@ def test_literals():
 
 def test_limits_hold_at_their_values():
     """Just inside every expression limit is accepted; just outside is refused."""
-    depth = LIMITS["max_expr_depth"].value
+    depth = LIMITS["max_expr_depth"]
     assert parse_expr("(" * (depth - 1) + "q" + ")" * (depth - 1), {"q": Q}, "f", "x") == Q
     assert "max_expr_depth" in _err(
         parse_expr, "(" * (depth + 1) + "q" + ")" * (depth + 1), {"q": Q}, "f", "x"
     )
     assert parse_expr("q^64", {"q": Q}, "f", "x") == Q**64
     assert "max_exponent" in _err(parse_expr, "q^65", {"q": Q}, "f", "x")
-    n = LIMITS["max_expr_chars"].value
+    n = LIMITS["max_expr_chars"]
     ok = "q" + " " * (n - 1)
     assert parse_expr(ok, {"q": Q}, "f", "x") == Q
     assert "max_expr_chars" in _err(parse_expr, ok + " ", {"q": Q}, "f", "x")
@@ -55,7 +55,7 @@ def test_long_sums():
     at once (adding one at a time is quadratic: the issue's 10 MB expression needed ~1 GB).
     The 60 s bound only catches a hang; speed is for benchmarks."""
     text = " + ".join(f"sin({i}*q)" for i in range(1, 700))
-    assert len(text) < LIMITS["max_expr_chars"].value
+    assert len(text) < LIMITS["max_expr_chars"]
     t0 = time.perf_counter()
     e = parse_expr(text, {"q": Q}, "f", "x")
     assert isinstance(e, sp.Add) and len(e.args) == 699
