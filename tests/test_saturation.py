@@ -18,14 +18,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from fpc_verify.errors import InputError
-from fpc_verify.model.saturation import (
-    BumpSaturation,
-    X,
-    from_expression,
-    make_saturation,
-    sigma_h,
-    sigma_s,
-)
+from fpc_verify.model.saturation import X, make_saturation, sigma_h, sigma_s
+from fpc_verify.model.saturation_forms import BumpSaturation, from_expression
 from fpc_verify.paper.saturation_bump import right_derivatives
 
 SETTINGS = settings(max_examples=40, deadline=None)
@@ -313,15 +307,8 @@ def test_every_form_of_the_builtins_comes_from_one_definition():
     from flint import arb
 
     from fpc_verify.kernel.arb import gsf_arb
-    from fpc_verify.model.saturation import (
-        L_SYM,
-        M_SYM,
-        X,
-        make_saturation,
-        numpy_sigma,
-        scalar_source,
-        sigma_expr,
-    )
+    from fpc_verify.model.saturation import L_SYM, M_SYM, X, make_saturation, sigma_expr
+    from fpc_verify.model.saturation_forms import numpy_sigma, scalar_source
 
     for kind, L, M in (("sigma_h", None, 2), ("sigma_s", sp.Rational(9, 10), 1)):
         gsf = make_saturation(kind, M, L)

@@ -14,7 +14,8 @@ from flint import arb
 from fpc_verify.errors import InputError
 from fpc_verify.kernel.enclosure1d import at_point, prove_ge
 from fpc_verify.kernel.status import CITED, NOT_REFUTED, PROVED, REFUTED, STATUSES, Claim
-from fpc_verify.model.saturation import X, from_expression, sigma_h, sigma_s
+from fpc_verify.model.saturation import X, sigma_h, sigma_s
+from fpc_verify.model.saturation_forms import from_expression
 from fpc_verify.paper.saturation_check import DEFINITION, STATEMENTS, check_saturation
 from fpc_verify.paper.saturation_kappa import check_kappa
 
@@ -218,7 +219,7 @@ def test_item1_refutation_is_computed_from_the_bump_itself():
     no longer matches the expression is an error, not a refutation."""
     from fractions import Fraction
 
-    from fpc_verify.model.saturation import BumpSaturation
+    from fpc_verify.model.saturation_forms import BumpSaturation
     from fpc_verify.paper.saturation_bump import bump_item1_claim
 
     assert bump_item1_claim().status == REFUTED

@@ -17,7 +17,8 @@ from dataclasses import replace
 from fpc_verify.cli._json import dumps
 from fpc_verify.errors import InputError
 from fpc_verify.limits import clip
-from fpc_verify.model.saturation import GSF, exact_number, from_expression, make_saturation
+from fpc_verify.model.saturation import GSF, exact_number, make_saturation
+from fpc_verify.model.saturation_forms import from_expression
 from fpc_verify.paper.saturation_check import SaturationReport, check_saturation
 
 NAME = "check-saturation"

@@ -189,20 +189,6 @@ def make_saturation(
     raise InputError(source, f"{field}kind", f"unknown saturation {kind!r}; use one of {KINDS}")
 
 
-#: In :mod:`fpc_verify.model.saturation_forms` (float forms, user expressions, the piecewise
-#: splitter, the bump counterexample): what certify and recheck do not need.
-_FORMS = ("Piece", "UnsupportedStructure", "decompose", "numpy_sigma", "scalar_source",
-          "scalar_sigma", "sigma_inverse", "from_expression", "BumpSaturation")  # fmt: skip
-
-
-def __getattr__(name: str):
-    if name in _FORMS:
-        from fpc_verify.model import saturation_forms
-
-        return getattr(saturation_forms, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 def term_saturations(gains, term: str) -> list[GSF]:
     """The saturations of term ``term`` (``"F"``, ``"P"``, ...) of a gain set, one per axis."""
     M, L = getattr(gains, f"M_{term}"), getattr(gains, f"L_{term}")

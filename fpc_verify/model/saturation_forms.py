@@ -4,7 +4,6 @@ Float forms of :func:`fpc_verify.model.saturation.sigma_expr` (numpy, scalar sou
 compiled simulator kernel, the inverse), user saturations from an expression, the splitter of a
 piecewise expression into analytic pieces (what the full checker
 :mod:`fpc_verify.paper.saturation_check` works on), and the bump counterexample to item 1.
-Everything here is also reachable as ``fpc_verify.model.saturation.NAME``.
 """
 
 from __future__ import annotations
