@@ -17,33 +17,13 @@ from fpc_verify.model.robot import Robot
 
 @dataclass(frozen=True)
 class JointModel:
-    """Joint-space model (1) of a :class:`~fpc_verify.model.robot.Robot`, all symbolic."""
+    """Joint-space model (1) of a :class:`~fpc_verify.model.robot.Robot`, all symbolic.
+
+    ``q``, ``qd``, ``H``, ``F``, ``g`` and ``x`` are the robot's; ``C``, ``J``, ``Jdot`` and
+    ``Hdot`` are derived from them.
+    """
 
     robot: Robot
-
-    @property
-    def q(self):
-        return self.robot.q
-
-    @property
-    def qd(self):
-        return self.robot.qd
-
-    @property
-    def H(self) -> sp.Matrix:
-        return self.robot.H
-
-    @property
-    def F(self) -> sp.Matrix:
-        return self.robot.F
-
-    @property
-    def g(self) -> sp.Matrix:
-        return self.robot.g
-
-    @property
-    def x(self) -> sp.Matrix:
-        return self.robot.x
 
     @cached_property
     def C(self) -> sp.Matrix:
@@ -57,14 +37,14 @@ class JointModel:
         """Analytical Jacobian J = dx/dq (m x n)."""
         return self.x.jacobian(self.q)
 
-    @cached_property
-    def Jdot(self) -> sp.Matrix:
+    def __getattr__(self, name: str):
+        # q, qd, H, F, g, x are the robot's; Jdot = dJ/dt and Hdot = dH/dt are computed (once)
+        # on first use, by model/symbolic.py (a recheck never asks for them)
+        if name in ("q", "qd", "H", "F", "g", "x"):
+            return getattr(self.robot, name)
+        if name not in ("Jdot", "Hdot"):
+            raise AttributeError(f"'JointModel' object has no attribute {name!r}")
         from fpc_verify.model.symbolic import time_derivative
 
-        return time_derivative(self.J, self.q, self.qd)
-
-    @cached_property
-    def Hdot(self) -> sp.Matrix:
-        from fpc_verify.model.symbolic import time_derivative
-
-        return time_derivative(self.H, self.q, self.qd)
+        self.__dict__[name] = time_derivative(getattr(self, name[0]), self.q, self.qd)
+        return self.__dict__[name]
