@@ -14,11 +14,12 @@ import json
 import os
 import re
 import stat
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 from fpc_verify.errors import InputError
-from fpc_verify.limits import exceeded, limit
+from fpc_verify.limits import clip, exceeded, limit
 
 
 def read_bytes_limited(
@@ -110,35 +111,17 @@ def check_digit_runs(text: str, source: str) -> None:
             )
 
 
-def nesting_depth(value: Any) -> int:
-    """Depth of nested lists/dicts, computed without recursion."""
+def check_nesting(value: Any, source: str, field: str = "") -> None:
+    """Parsed data nested at most ``max_nesting`` lists/dicts deep (computed without recursion;
+    a deeper value is reported as nested at most ``max_nesting + 2`` levels deep)."""
     depth, stack = 0, [(value, 1)]
-    while stack:
+    while stack and depth <= limit("max_nesting") + 1:
         v, d = stack.pop()
         if isinstance(v, dict | list):
             depth = max(depth, d)
-            if d > limit("max_nesting") + 1:
-                return d
             stack.extend((c, d + 1) for c in (v.values() if isinstance(v, dict) else v))
-    return depth
-
-
-def check_nesting(value: Any, source: str, field: str = "") -> None:
-    d = nesting_depth(value)
-    if d > limit("max_nesting"):
-        raise exceeded(source, field, f"nested {d} levels deep", "max_nesting")
-
-
-def _bracket_depth(text: str) -> int:
-    """Upper bound of the nesting of ``[``/``{`` (brackets inside strings count too: a bound)."""
-    depth = best = 0
-    for ch in text:
-        if ch in "[{":
-            depth += 1
-            best = max(best, depth)
-        elif ch in "]}":
-            depth = max(depth - 1, 0)
-    return best
+    if depth > limit("max_nesting"):
+        raise exceeded(source, field, f"nested {depth} levels deep", "max_nesting")
 
 
 def check_bracket_depth(text: str, source: str, field: str = "") -> None:
@@ -147,8 +130,25 @@ def check_bracket_depth(text: str, source: str, field: str = "") -> None:
     Brackets inside strings count as well, so a valid file is refused only if its strings hold
     more than ``max_nesting`` unclosed brackets (expressions use parentheses, never brackets).
     """
-    if len(text) > 0 and _bracket_depth(text) > limit("max_nesting"):
-        raise exceeded(source, field, "brackets nest too deep", "max_nesting")
+    depth = 0
+    for ch in text:
+        if ch in "[{":
+            depth += 1
+            if depth > limit("max_nesting"):
+                raise exceeded(source, field, "brackets nest too deep", "max_nesting")
+        elif ch in "]}":
+            depth = max(depth - 1, 0)
+
+
+def parse_limited(text: str, source: str, field: str, kind: str, loads) -> Any:
+    """``loads(text)`` (TOML or JSON, ``kind``) once the digit runs and the bracket depth are
+    within limits; a parse error is one line ``malformed KIND: ...``."""
+    check_digit_runs(text, source)
+    check_bracket_depth(text, source, field)
+    try:
+        return loads(text)
+    except (ValueError, RecursionError, OverflowError) as exc:  # also: a literal too large
+        raise InputError(source, field, f"malformed {kind}: {clip(str(exc), 120)}") from None
 
 
 def _reject_constant(name: str):
@@ -163,13 +163,8 @@ def read_json_limited(
     ``NaN``/``Infinity`` (which Python's ``json`` accepts) are refused: JSON has no such values;
     with ``nan`` they are read as floats, for a caller that names the field holding one.
     """
-    src = str(path)
     text = read_text_limited(path, limit_name, what)
-    check_digit_runs(text, src)
-    check_bracket_depth(text, src, what)
-    try:
-        doc = json.loads(text, parse_constant=None if nan else _reject_constant)
-    except (ValueError, RecursionError) as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
-        raise InputError(src, what, f"malformed JSON: {msg[:120]}") from None
-    return doc
+    constant = None if nan else _reject_constant
+    return parse_limited(
+        text, str(path), what, "JSON", partial(json.loads, parse_constant=constant)
+    )

@@ -14,12 +14,7 @@ from typing import Any
 
 from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
-from fpc_verify.model.files import (
-    check_bracket_depth,
-    check_digit_runs,
-    check_nesting,
-    read_text_limited,
-)
+from fpc_verify.model.files import check_nesting, parse_limited, read_text_limited
 
 _MISSING = object()
 
@@ -36,14 +31,7 @@ def read_toml(path: str | Path) -> dict[str, Any]:
 
 
 def _loads(text: str, source: str, field: str) -> dict[str, Any]:
-    check_digit_runs(text, source)
-    check_bracket_depth(text, source, field)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(source, field, f"malformed TOML: {clip(str(exc), 120)}") from None
-    except (ValueError, RecursionError, OverflowError) as exc:  # a literal tomllib cannot convert
-        raise InputError(source, field, f"malformed TOML: {clip(str(exc), 120)}") from None
+    data = parse_limited(text, source, field, "TOML", tomllib.loads)
     check_nesting(data, source, field)
     return data
 
