@@ -22,7 +22,8 @@ from typing import Any
 
 __version__ = "0.1.0"
 
-__all__ = [
+#: defined in fpc_verify._api
+_API = (
     "load_robot",
     "load_scenario",
     "certify",
@@ -31,13 +32,9 @@ __all__ = [
     "simulate",
     "report",
     "recheck",
-    "sweep",
-    "falsify",
-    "replay",
-    "Counterexample",
-    "FalsifyResult",
-]
-_SCALE = {"sweep", "falsify", "replay", "Counterexample", "FalsifyResult"}  # fpc_verify.scale
+)
+_SCALE = ("sweep", "falsify", "replay", "Counterexample", "FalsifyResult")  # fpc_verify.scale
+__all__ = [*_API, *_SCALE]
 
 _MODULES = {"certify", "recheck", "report"}  # sub-modules that are callable as the API function
 
