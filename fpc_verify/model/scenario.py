@@ -13,7 +13,6 @@ both, and :attr:`Targets.f_d_eq1` is the one the controller (7) and the analysis
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,8 +29,6 @@ FORCE_CONVENTIONS = ("sensor", "eq1")
 #: "world": the paper's (7) in task coordinates x; "wall": (7) in z = R x, R with rows (t, n)
 #: of the plane (t = (-n_2, n_1)), gains given per wall-frame axis (Proposition 1'').
 FRAMES = ("world", "wall")
-#: names of the wall-frame axes, in the order of the gain vectors: tangential, then normal
-WALL_AXES = ("t", "n")
 GAIN_KEYS = ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E", "L_P", "L_F", "L_D", "L_E")
 
 
@@ -185,34 +182,17 @@ def _gains(tab: Table, m: int) -> Gains:
 
 
 def _environment(tab: Table, m: int) -> Environment:
-    kind = tab.string("type", choices=("plane", "spring"))
-    if kind == "plane":
-        tab.unknown_keys(
-            {"type", "point", "normal", "stiffness", "damping", "force_bound", "printed_K_e"}
-        )
-        point = tuple(tab.numbers("point", m))
-        normal = tab.numbers("normal", m)
-        norm = math.sqrt(sum(v * v for v in normal))
-        if norm == 0:
-            raise tab.error("normal", "zero vector")
-        env = Environment(
-            "plane",
-            point=point,
-            normal=tuple(v / norm for v in normal),
-            stiffness=tab.number("stiffness", positive=True),
-            damping=tab.number("damping", 0.0, nonneg=True),
-            force_bound=_diag(tab, "force_bound", m, default=()) or None,
-            printed_K_e=_diag(tab, "printed_K_e", m, positive=False, default=()) or None,
-        )
-    else:
-        tab.unknown_keys({"type", "K_e", "x_e", "force_bound"})
-        env = Environment(
-            "spring",
-            K_e=tuple(tab.numbers("K_e", m, positive=True)),
-            x_e=tuple(tab.numbers("x_e", m)),
-            force_bound=_diag(tab, "force_bound", m, default=()) or None,
-        )
-    return env
+    if tab.string("type", choices=("plane", "spring")) == "plane":
+        from fpc_verify.model.plane import plane_environment
+
+        return plane_environment(tab, m)
+    tab.unknown_keys({"type", "K_e", "x_e", "force_bound"})
+    return Environment(
+        "spring",
+        K_e=tuple(tab.numbers("K_e", m, positive=True)),
+        x_e=tuple(tab.numbers("x_e", m)),
+        force_bound=_diag(tab, "force_bound", m, default=()) or None,
+    )
 
 
 def load_scenario(
@@ -273,18 +253,13 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
     ctl = top.table("controller", default={})
     ctl.unknown_keys({"frame"})
     frame = ctl.string("frame", default="world", choices=FRAMES)
-    gtab = top.table("gains")
-    if frame == "wall":
-        from fpc_verify.model.scenario_input import _named_wall_gains
+    if frame == "wall":  # gains by axis name, a plane, m = 2: model/plane.py
+        from fpc_verify.model.plane import wall_gains_and_environment
 
-        _named_wall_gains(gtab)
-    gains = _gains(gtab, m)
-    env = _environment(top.table("environment"), m)
-    if frame == "wall":
-        if env.kind != "plane":
-            raise ctl.error("frame", f'"wall" needs a plane environment, not a {env.kind}')
-        if m != 2:
-            raise ctl.error("frame", f'"wall" is built for planar tasks (m = 2), not m = {m}')
+        gains, env = wall_gains_and_environment(top, ctl, m)
+    else:
+        gains = _gains(top.table("gains"), m)
+        env = _environment(top.table("environment"), m)
 
     tg = top.table("targets")
     tg.unknown_keys({"x_d", "f_d", "force_convention"})

@@ -14,8 +14,7 @@ from typing import Any
 
 from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
-from fpc_verify.model.scenario import GAIN_KEYS, WALL_AXES
-from fpc_verify.model.tomlio import Table, _loads, check_number
+from fpc_verify.model.tomlio import _loads, check_number
 
 
 def check_count(value: int, source: str, field: str, name: str, lo: int = 1) -> int:
@@ -137,18 +136,3 @@ def _from_command_line(
         if exc.field and key.startswith(exc.field + "."):
             return InputError("command line", f"--set {clip(key, 60)}", exc.problem)
     return exc
-
-
-def _named_wall_gains(tab: Table) -> None:
-    """Wall-frame gains may be written by axis name, ``K_P = { t = 80, n = 8 }``: turn each
-    such table into the (t, n) list the rest of the loader reads."""
-    for key in GAIN_KEYS:
-        val = tab.get(key, None)
-        if not isinstance(val, dict):
-            continue
-        sub = tab.table(key)
-        sub.unknown_keys(set(WALL_AXES))
-        for ax in WALL_AXES:
-            if not sub.has(ax):
-                raise sub.error(ax, "missing (a wall-frame gain names both axes t and n)")
-        tab.data[key] = [val[ax] for ax in WALL_AXES]
