@@ -16,6 +16,7 @@ from __future__ import annotations
 import sympy as sp
 
 from fpc_verify.errors import InputError
+from fpc_verify.limits import clip
 from fpc_verify.model.chain import (
     TASK_NAMES,
     Body,
@@ -30,9 +31,18 @@ from fpc_verify.model.chain import (
 )
 from fpc_verify.model.expr import parse_expr
 from fpc_verify.model.tomlio import Table
-from fpc_verify.model.units import angle_factor, unit_factor
+from fpc_verify.model.units import ANGLE_UNITS, unit_factor
 
 Z = sp.Matrix([0, 0, 1])
+
+
+def angle_factor(unit: object, source: str, field: str) -> sp.Expr:
+    """Factor to radians of an angle unit, which must be ``"rad"`` or ``"deg"``."""
+    if unit not in ANGLE_UNITS:
+        raise InputError(
+            source, field, f'angle unit must be "rad" or "deg", got {clip(repr(unit))}'
+        )
+    return ANGLE_UNITS[unit]
 
 
 def _expr(tab: Table, key: str, symbols, scale=1, default=None) -> sp.Expr:

@@ -32,17 +32,14 @@ _MAX_CORNERS = 256
 def _fields(robot: Robot) -> list[tuple[str, str, sp.Matrix]]:
     """(file field, matrix name, matrix) of the model parts read from the file."""
     if robot.form != "explicit":  # derived from a DH table (or another description): its table
-        return [(robot.form, name, M) for name, M in zip("xHgF", _parts(robot), strict=True)]
+        parts = (robot.x, robot.H, robot.g, robot.F)
+        return [(robot.form, name, M) for name, M in zip("xHgF", parts, strict=True)]
     return [
         ("kinematics.x", "x", robot.x),
         ("dynamics.H", "H", robot.H),
         ("dynamics.g", "g", robot.g),
         ("dynamics.friction", "F", robot.F),
     ]
-
-
-def _parts(robot: Robot) -> tuple[sp.Matrix, ...]:
-    return robot.x, robot.H, robot.g, robot.F
 
 
 def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[float]] = ()):
@@ -61,9 +58,23 @@ def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[floa
 
 
 def check_substituted(robot: Robot) -> None:
-    """x, H, g, F finite once the parameters take their values (``1/(L1 - 0.35)`` with
-    ``L1 = 0.35`` is not): checked at load, for every command."""
+    """The checks that need the parameter values, at load, for every command: constant
+    friction not negative, no symbol without a value, and x, H, g, F finite once the parameters
+    take their values (``1/(L1 - 0.35)`` with ``L1 = 0.35`` is not)."""
     vals = robot.values
+    for i in range(robot.n):
+        f = robot.F[i, i].subs(vals)
+        if f.is_number and f < 0:
+            key = {"explicit": "dynamics", "dh": "dh", "urdf": "urdf"}[robot.form] + ".friction"
+            raise InputError(
+                robot.source, f"{key}[{i}]", f"friction must not be negative, got {float(f):g}"
+            )
+    free = set().union(*(e.free_symbols for e in (robot.H, robot.x, robot.g, robot.F)))
+    unknown = free - set(vals) - set(robot.q)
+    if unknown:
+        raise InputError(
+            robot.source, "parameters", f"symbol without value: {sorted(map(str, unknown))}"
+        )
     for par in robot.parameters:  # after unit conversion ("mm^-12" multiplies by 1e36)
         check_constant(par.value, robot.source, f"parameters.{par.symbol.name}")
     lim = "dynamics.torque_limits" if robot.form == "explicit" else robot.form

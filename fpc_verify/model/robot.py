@@ -215,8 +215,7 @@ def _limits(tab: Table, n: int, types=None) -> tuple[sp.Expr, ...]:
 def _friction(tab: Table, n: int, symbols) -> sp.Matrix:
     if not tab.has("friction"):
         raise tab.error("friction", "missing field (diagonal viscous friction; use 0 for none)")
-    F = sp.diag(*_vector(tab, "friction", n, symbols))
-    return F
+    return sp.diag(*_vector(tab, "friction", n, symbols))
 
 
 def load_robot(path: str | Path) -> Robot:
@@ -318,26 +317,7 @@ def load_robot(path: str | Path) -> Robot:
         joint_types=tuple(types),
         pitch_cos2=pitch_cos2,
     )
-    _validate_numbers(robot)
     from fpc_verify.model.finite import check_substituted  # issue 14: finite with the values
 
     check_substituted(robot)
     return robot
-
-
-def _validate_numbers(robot: Robot) -> None:
-    """Checks that need the parameter values: constant friction must not be negative."""
-    vals = robot.values
-    for i in range(robot.n):
-        f = robot.F[i, i].subs(vals)
-        if f.is_number and f < 0:
-            key = {"explicit": "dynamics", "dh": "dh", "urdf": "urdf"}[robot.form] + ".friction"
-            raise InputError(
-                robot.source, f"{key}[{i}]", f"friction must not be negative, got {float(f):g}"
-            )
-    free = set().union(*(e.free_symbols for e in (robot.H, robot.x, robot.g, robot.F)))
-    unknown = free - set(vals) - set(robot.q)
-    if unknown:
-        raise InputError(
-            robot.source, "parameters", f"symbol without value: {sorted(map(str, unknown))}"
-        )

@@ -62,17 +62,6 @@ def unit_factor(unit: object, source: str, field: str) -> sp.Expr:
 
 
 ANGLE_UNITS = {"rad": sp.Integer(1), "deg": sp.pi / 180}
-
-
-def angle_factor(unit: object, source: str, field: str) -> sp.Expr:
-    """Factor to radians of an angle unit, which must be ``"rad"`` or ``"deg"``."""
-    if unit not in ANGLE_UNITS:
-        raise InputError(
-            source, field, f'angle unit must be "rad" or "deg", got {clip(repr(unit))}'
-        )
-    return ANGLE_UNITS[unit]
-
-
 LENGTH_UNITS = {"m": sp.Integer(1), "mm": sp.Rational(1, 1000), "cm": sp.Rational(1, 100)}
 
 
