@@ -151,10 +151,13 @@ class _Parser:
     def fail(self, problem: str):
         raise InputError(self.source, self.field, f"{problem} in expression {clip(self.text)!r}")
 
-    def check(self, e: sp.Expr, what: str) -> sp.Expr:
-        """``e`` just built: a constant must be finite, real and not too large."""
+    def check(self, e: sp.Expr, what: str, coefficients: bool = True) -> sp.Expr:
+        """``e`` just built: a constant must be finite, real and not too large; with
+        ``coefficients``, so must every number in a symbolic ``e``."""
         if e.is_number:
             _check_number(e, self.source, self.field, what)
+        elif coefficients:
+            _check_coefficients(e, self.source, self.field, what)
         return e
 
     def peek(self) -> _Tok | None:
@@ -190,7 +193,8 @@ class _Parser:
             self.take()
             rhs = self.product()
             terms.append(rhs if t.text == "+" else -rhs)
-        return terms[0] if len(terms) == 1 else self.check(sp.Add(*terms), "a sum")
+        # (the coefficients of a sum are checked once, by parse(): its error names the expression)
+        return terms[0] if len(terms) == 1 else self.check(sp.Add(*terms), "a sum", False)
 
     def product(self):
         factors = [self.unary()]
@@ -200,12 +204,7 @@ class _Parser:
             if t.text == "/" and rhs.is_zero:
                 self.fail("division by zero")
             factors.append(rhs if t.text == "*" else sp.Pow(rhs, -1))
-        if len(factors) == 1:
-            return factors[0]
-        e = self.check(sp.Mul(*factors), "a product")
-        if not e.is_number:
-            _check_coefficients(e, self.source, self.field, "a product")
-        return e
+        return factors[0] if len(factors) == 1 else self.check(sp.Mul(*factors), "a product")
 
     def unary(self):
         self.depth += 1
@@ -246,10 +245,7 @@ class _Parser:
                     self._check_power_size(base, exponent)
                 if base.is_zero and exponent.is_negative:
                     self.fail("division by zero")
-            e = self.check(base**exponent, "a power")
-            if not e.is_number:
-                _check_coefficients(e, self.source, self.field, "a power")
-            return e
+            return self.check(base**exponent, "a power")
         return base
 
     def _check_power_size(self, base: sp.Expr, exponent: sp.Expr) -> None:
@@ -257,16 +253,10 @@ class _Parser:
         b = abs(complex(base.evalf(15)))
         if b == 0:
             return
-        size = abs(float(exponent) * math.log10(b))
-        if size > limit("max_literal_exponent"):
-            raise exceeded(
-                self.source,
-                self.field,
-                f"a power of about 10^{size:.0f}"
-                if math.log10(b) * float(exponent) > 0
-                else f"a power of about 10^-{size:.0f}",
-                "max_literal_exponent",
-            )
+        size = float(exponent) * math.log10(b)
+        if abs(size) > limit("max_literal_exponent"):
+            what = f"a power of about 10^{size:.0f}"
+            raise exceeded(self.source, self.field, what, "max_literal_exponent")
 
     def atom(self):
         t = self.take()

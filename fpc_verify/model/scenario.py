@@ -148,17 +148,14 @@ def _diag(tab: Table, name: str, m: int, positive=True, default=None):
 
 
 def _gains(tab: Table, m: int) -> Gains:
-    allowed = {*GAIN_KEYS, "saturation"}
-    tab.unknown_keys(allowed)
+    tab.unknown_keys({*GAIN_KEYS, "saturation"})
     sat = tab.table("saturation", default={})
     sat.unknown_keys({"P", "F", "D", "E"})
     kinds = {
         t: sat.string(t, default=d, choices=SATURATIONS)
         for t, d in (("P", "sigma_s"), ("F", "sigma_s"), ("D", "sigma_h"), ("E", "sigma_s"))
     }
-    vals = {
-        k: _diag(tab, k, m) for k in ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E")
-    }
+    vals = {k: _diag(tab, k, m) for k in GAIN_KEYS if not k.startswith("L_")}
     lin = {}
     for t in "PFDE":
         key = f"L_{t}"

@@ -88,15 +88,8 @@ class Table:
             raise self.error(name, f"wrong shape: expected {length} entries, got {len(value)}")
         return value
 
-    def numbers(
-        self,
-        name: str,
-        length: int | None = None,
-        default: Any = _MISSING,
-        positive=False,
-        nonneg=False,
-    ) -> list[float]:
-        values = self.list(name, length, default)
+    def numbers(self, name: str, length: int | None = None, positive=False, nonneg=False):
+        values = self.list(name, length)
         return [
             check_number(v, self.source, f"{self.key(name)}[{i}]", positive, nonneg)
             for i, v in enumerate(values)
