@@ -1,9 +1,10 @@
 """Generalized saturation functions (Definition 1 of the paper) and the built-ins (44)-(46).
 
 A :class:`GSF` is a *candidate*: it carries the value (sympy, and numpy vectorised), the upper
-right-hand derivative ``D+sigma``, the declared bound ``M`` and linear range ``L``, and, when
-they are established, the bound ``sigma_prime_M`` of ``D+sigma`` (item 2 of Definition 1) and
-whether it is strictly increasing. Whether a candidate *is* a GSF is the job of
+right-hand derivative ``D+sigma`` (those forms made in :mod:`fpc_verify.model.saturation_forms`),
+the declared bound ``M`` and linear range ``L``, and, when they are established, the bound
+``sigma_prime_M`` of ``D+sigma`` (item 2 of Definition 1) and whether it is strictly increasing.
+Whether a candidate *is* a GSF is the job of
 :mod:`fpc_verify.paper.saturation_check`; for the built-ins the established values set here are the
 ones that checker proves symbolically (see ``tests/test_saturation_check.py``).
 
@@ -16,7 +17,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from functools import cached_property
 
 import sympy as sp
 
@@ -59,41 +59,21 @@ class GSF:
     is_strictly_increasing: bool | None = None
     params: dict = field(default_factory=dict, compare=False)
 
-    def sympy(self, arg: sp.Expr | None = None) -> sp.Expr:
-        """sigma as a sympy expression, of :data:`X` or of ``arg``."""
-        return self.expr if arg is None else self.expr.subs(X, arg)
-
     def __call__(self, s):
         """sigma(s), vectorised over numpy arrays (floats: evidence, never proof)."""
         from fpc_verify.model.saturation_forms import evaluate
 
         return evaluate(self.expr, s)
 
-    def dplus(self, s):
-        """D+sigma(s), vectorised (floats)."""
-        from fpc_verify.model.saturation_forms import evaluate
+    def __getattr__(self, name: str):
+        """``sympy(arg)``, ``dplus(s)`` (D+sigma), ``structure``, ``pieces`` and
+        ``dplus_expr``: the forms certify and recheck never use, made on first use by
+        :func:`fpc_verify.model.saturation_forms.gsf_form`."""
+        if name.startswith("__"):  # copy, pickle and friends probe for these
+            raise AttributeError(name)
+        from fpc_verify.model.saturation_forms import gsf_form
 
-        return evaluate(self.dplus_expr, s)
-
-    @cached_property
-    def structure(self) -> tuple[list, list[tuple[sp.Expr, sp.Expr]]]:
-        """``(pieces, points)``: analytic pieces left to right, and isolated point values
-        (:func:`fpc_verify.model.saturation_forms.decompose`)."""
-        from fpc_verify.model.saturation_forms import decompose
-
-        return decompose(self.expr)
-
-    @property
-    def pieces(self) -> list:
-        return self.structure[0]
-
-    @cached_property
-    def dplus_expr(self) -> sp.Expr:
-        """D+sigma as a Piecewise: on ``[lo, hi)`` the derivative of the piece (right-sided)."""
-        pcs = self.pieces
-        args = [(sp.diff(p.expr, X), X < p.hi) for p in pcs[:-1]]
-        args.append((sp.diff(pcs[-1].expr, X), True))
-        return sp.Piecewise(*args) if len(args) > 1 else args[0][0]
+        return gsf_form(self, name)
 
 
 def exact_number(value: object, source: str, field: str) -> sp.Expr:

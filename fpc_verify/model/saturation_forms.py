@@ -95,6 +95,37 @@ def _merge(pieces: list[Piece], points: list) -> list[Piece]:
     return out
 
 
+def _dplus_expr(gsf: GSF) -> sp.Expr:
+    """D+sigma as a Piecewise: on ``[lo, hi)`` the derivative of the piece (right-sided)."""
+    pcs = gsf.pieces
+    args = [(sp.diff(p.expr, X), X < p.hi) for p in pcs[:-1]]
+    args.append((sp.diff(pcs[-1].expr, X), True))
+    return sp.Piecewise(*args) if len(args) > 1 else args[0][0]
+
+
+#: ``gsf.NAME`` -> how it is made from the GSF (:meth:`fpc_verify.model.saturation.GSF.__getattr__`)
+_GSF_FORMS: dict[str, Callable] = {
+    # sigma as a sympy expression, of X or of ``arg``
+    "sympy": lambda g: lambda arg=None: g.expr if arg is None else g.expr.subs(X, arg),
+    # D+sigma(s), vectorised (floats: evidence, never proof); sigma(s) is GSF.__call__
+    "dplus": lambda g: lambda s: evaluate(g.dplus_expr, s),
+    # (pieces, points): analytic pieces left to right, isolated point values (decompose)
+    "structure": lambda g: decompose(g.expr),
+    "pieces": lambda g: g.structure[0],
+    "dplus_expr": _dplus_expr,
+}
+
+
+def gsf_form(gsf: GSF, name: str):
+    """``gsf.NAME`` of :data:`_GSF_FORMS`; ``structure`` and ``dplus_expr`` are made once."""
+    if name not in _GSF_FORMS:
+        raise AttributeError(f"'{type(gsf).__name__}' object has no attribute {name!r}")
+    value = _GSF_FORMS[name](gsf)
+    if name in ("structure", "dplus_expr"):
+        gsf.__dict__[name] = value  # as functools.cached_property does (GSF is frozen)
+    return value
+
+
 _NUMPY: dict[str, object] = {}
 
 
