@@ -29,17 +29,15 @@ BOX_POINTS = 64
 _MAX_CORNERS = 256
 
 
+#: the file field of each model part of an explicit robot (one derived from a DH table or
+#: another description is blamed on that table: the field is its form)
+_EXPLICIT = {"x": "kinematics.x", "H": "dynamics.H", "g": "dynamics.g", "F": "dynamics.friction"}
+
+
 def _fields(robot: Robot) -> list[tuple[str, str, sp.Matrix]]:
     """(file field, matrix name, matrix) of the model parts read from the file."""
-    if robot.form != "explicit":  # derived from a DH table (or another description): its table
-        parts = (robot.x, robot.H, robot.g, robot.F)
-        return [(robot.form, name, M) for name, M in zip("xHgF", parts, strict=True)]
-    return [
-        ("kinematics.x", "x", robot.x),
-        ("dynamics.H", "H", robot.H),
-        ("dynamics.g", "g", robot.g),
-        ("dynamics.friction", "F", robot.F),
-    ]
+    form = robot.form
+    return [(_EXPLICIT[n] if form == "explicit" else form, n, getattr(robot, n)) for n in "xHgF"]
 
 
 def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[float]] = ()):
@@ -47,10 +45,8 @@ def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[floa
     lo = np.array([b[0] for b in box], dtype=float)
     hi = np.array([b[1] for b in box], dtype=float)
     pts = [(lo + hi) / 2]
-    for k, corner in enumerate(itertools.product(*box)):
-        if k >= _MAX_CORNERS:
-            break
-        pts.append(np.array(corner, dtype=float))
+    corners = itertools.islice(itertools.product(*box), _MAX_CORNERS)
+    pts.extend(np.array(corner, dtype=float) for corner in corners)
     rng = np.random.default_rng(20260101)
     pts.extend(lo + (hi - lo) * rng.random((BOX_POINTS, len(box))))
     pts.extend(np.asarray(e, dtype=float) for e in extra)

@@ -246,14 +246,12 @@ def load_robot(path: str | Path) -> Robot:
     notes = top.get("notes", [])
     if not isinstance(notes, list) or not all(isinstance(s, str) for s in notes):
         raise top.error("notes", "expected a list of strings")
+    urdf = None  # the [urdf] table and its chain's joints, for the URDF form
     if form == "urdf":
         from fpc_verify.model.urdf import urdf_joints
 
-        if top.has("joints"):
-            raise top.error("joints", "not used in the URDF form: joints come from the URDF chain")
-        urdf_tab = top.table("urdf")
-        chain = urdf_joints(urdf_tab, Path(path).parent)
-        names, types = chain.names, chain.types
+        urdf = urdf_joints(top, Path(path).parent)
+        names, types = urdf[1].names, urdf[1].types
     else:
         joints = top.table("joints")
         joints.unknown_keys({"names", "types"})
@@ -294,7 +292,6 @@ def load_robot(path: str | Path) -> Robot:
     else:  # a serial chain (DH or URDF): model/chain.py, loaded only for such robots
         from fpc_verify.model.chain import chain_parts
 
-        urdf = (urdf_tab, chain) if form == "urdf" else None
         parts = chain_parts(form, top, urdf, q, types, symbols, values)
         x, H, g, F, T, task_names, phases, pitch_cos2 = parts
         params += phases

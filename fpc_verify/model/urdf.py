@@ -156,8 +156,12 @@ def _locked(tab: Table) -> dict[str, sp.Expr]:
     return out
 
 
-def urdf_joints(tab: Table, folder: Path) -> Chain:
-    """Read the URDF and walk the chain base_link -> tip_link (module docstring)."""
+def urdf_joints(top: Table, folder: Path) -> tuple[Table, Chain]:
+    """The robot file's ``[urdf]`` table and the chain base_link -> tip_link of the URDF it
+    names (module docstring); the URDF form has no ``[joints]``."""
+    if top.has("joints"):
+        raise top.error("joints", "not used in the URDF form: joints come from the URDF chain")
+    tab = top.table("urdf")
     tab.unknown_keys(KEYS)
     path = folder / tab.string("file")
     src = str(path)
@@ -230,7 +234,7 @@ def urdf_joints(tab: Table, folder: Path) -> Chain:
                 )
     if not chain.joints:
         raise tab.error("tip_link", "no movable joint between base_link and tip_link")
-    return chain
+    return tab, chain
 
 
 def _add_joint(chain: Chain, j, cj: ChainJoint, where: str, src: str) -> None:
