@@ -55,21 +55,14 @@ def read_bytes_limited(
         raise InputError(src, what, "cannot read: not a regular file (FIFO, device or socket)")
     if st.st_size > size_limit:
         raise exceeded(src, what, f"file has {st.st_size} bytes", limit_name)
+    flags = getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0)
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
-    except OSError as exc:
-        raise InputError(src, what, f"cannot read: {_reason(exc)}") from None
-    try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):  # replaced between stat and open
-            raise InputError(src, what, "cannot read: not a regular file")
-        with os.fdopen(fd, "rb", closefd=True) as fh:
-            fd = -1
+        with open(path, "rb", opener=lambda p, f: os.open(p, f | flags)) as fh:
+            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):  # replaced between stat and open
+                raise InputError(src, what, "cannot read: not a regular file")
             data = fh.read(size_limit + 1)
     except OSError as exc:
         raise InputError(src, what, f"cannot read: {_reason(exc)}") from None
-    finally:
-        if fd >= 0:
-            os.close(fd)
     if len(data) > size_limit:
         raise exceeded(src, what, "file is larger than allowed", limit_name)
     return data

@@ -11,11 +11,26 @@ from __future__ import annotations
 
 import math
 
-from fpc_verify.model.scenario import GAIN_KEYS, Environment, _diag, _environment, _gains
+from fpc_verify.model.scenario import (
+    GAIN_KEYS,
+    Environment,
+    Scenario,
+    _diag,
+    _environment,
+    _gains,
+)
 from fpc_verify.model.tomlio import Table
 
 #: names of the wall-frame axes, in the order of the gain vectors: tangential, then normal
 WALL_AXES = ("t", "n")
+
+
+def wall_rotation(sc: Scenario) -> tuple[tuple[float, ...], ...]:
+    """R of the wall frame (rows t, n; z = R x), or the identity for the world frame."""
+    if sc.frame != "wall":
+        return tuple(tuple(float(i == j) for j in range(sc.m)) for i in range(sc.m))
+    n1, n2 = sc.environment.normal
+    return ((-n2, n1), (n1, n2))
 
 
 def plane_environment(tab: Table, m: int) -> Environment:

@@ -19,6 +19,7 @@ so identities can be checked for all parameter values or for the file's values.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -103,18 +104,10 @@ class Robot:
     def substituted(self) -> Robot:
         """The same robot with every parameter replaced by its exact value (no free parameters)."""
         vals = self.values
-        sub = lambda M: None if M is None else M.xreplace(vals)  # noqa: E731
-        return replace(
-            self,
-            parameters=(),
-            x=sub(self.x),
-            H=sub(self.H),
-            g=sub(self.g),
-            F=sub(self.F),
-            C_given=sub(self.C_given),
-            T=tuple(sp.sympify(t).xreplace(vals) for t in self.T),
-            pitch_cos2=None if self.pitch_cos2 is None else self.pitch_cos2.xreplace(vals),
-        )
+        parts = {k: getattr(self, k) for k in ("x", "H", "g", "F", "C_given", "pitch_cos2")}
+        subbed = {k: None if v is None else v.xreplace(vals) for k, v in parts.items()}
+        T = tuple(sp.sympify(t).xreplace(vals) for t in self.T)
+        return replace(self, parameters=(), T=T, **subbed)
 
 
 def velocity_name(joint: str) -> str:
@@ -172,24 +165,23 @@ def _square(tab: Table, key: str, n: int, symbols, symmetric: bool) -> sp.Matrix
     M = sp.zeros(n, n)
     full = all(isinstance(r, list) and len(r) == n for r in rows)
     for i, row in enumerate(rows):
-        want = n if (full or not symmetric) else n - i
-        if not isinstance(row, list) or len(row) != want:
+        first = 0 if (full or not symmetric) else i  # the column of row[0]
+        if not isinstance(row, list) or len(row) != n - first:
             shape = "n entries" if not symmetric else f"{n - i} (upper triangle) or {n} entries"
             raise InputError(tab.source, f"{tab.key(key)}[{i}]", f"wrong shape: row needs {shape}")
         for k, v in enumerate(row):
-            j = k if (full or not symmetric) else i + k
+            j = first + k
             M[i, j] = parse_expr(v, symbols, tab.source, f"{tab.key(key)}[{i}][{k}]")
             if symmetric and not full:
                 M[j, i] = M[i, j]
     if symmetric and full:
-        for i in range(n):
-            for j in range(i + 1, n):
-                if sp.expand(M[i, j] - M[j, i]) != 0:
-                    raise InputError(
-                        tab.source,
-                        f"{tab.key(key)}[{i}][{j}]",
-                        f"H not symmetric: H[{i}][{j}] != H[{j}][{i}]",
-                    )
+        for i, j in itertools.combinations(range(n), 2):
+            if sp.expand(M[i, j] - M[j, i]) != 0:
+                raise InputError(
+                    tab.source,
+                    f"{tab.key(key)}[{i}][{j}]",
+                    f"H not symmetric: H[{i}][{j}] != H[{j}][{i}]",
+                )
     return M
 
 

@@ -78,12 +78,9 @@ class GSF:
 
 def exact_number(value: object, source: str, field: str) -> sp.Expr:
     """An exact real constant from an int, float (its decimal repr), string or sympy number."""
-    if isinstance(value, sp.Basic):
-        num = value
-    else:
-        num = parse_expr(
-            value if not isinstance(value, Fraction) else str(value), {}, source, field
-        )
+    num = value
+    if not isinstance(value, sp.Basic):
+        num = parse_expr(str(value) if isinstance(value, Fraction) else value, {}, source, field)
     if not (num.is_number and num.is_real and num.is_finite):
         raise InputError(source, field, f"expected a real number, got {value!r}")
     return num

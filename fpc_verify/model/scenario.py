@@ -134,11 +134,11 @@ class Scenario:
         return self.robot.m
 
     def wall_rotation(self) -> tuple[tuple[float, ...], ...]:
-        """R of the wall frame (rows t, n; z = R x), or the identity for the world frame."""
-        if self.frame != "wall":
-            return tuple(tuple(float(i == j) for j in range(self.m)) for i in range(self.m))
-        n1, n2 = self.environment.normal
-        return ((-n2, n1), (n1, n2))
+        """R of the wall frame (rows t, n; z = R x), or the identity for the world frame
+        (:func:`fpc_verify.model.plane.wall_rotation`: only the simulator asks)."""
+        from fpc_verify.model.plane import wall_rotation
+
+        return wall_rotation(self)
 
 
 def _diag(tab: Table, name: str, m: int, positive=True, default=None):

@@ -63,6 +63,9 @@ def unit_factor(unit: object, source: str, field: str) -> sp.Expr:
 
 ANGLE_UNITS = {"rad": sp.Integer(1), "deg": sp.pi / 180}
 LENGTH_UNITS = {"m": sp.Integer(1), "mm": sp.Rational(1, 1000), "cm": sp.Rational(1, 100)}
+#: the units of a joint value, and how an error names them: revolute joints, the others
+_REVOLUTE = (ANGLE_UNITS, "an angle unit (rad or deg)")
+_PRISMATIC = (LENGTH_UNITS, "a length unit (m, cm or mm)")
 
 
 def joint_factors(
@@ -83,13 +86,8 @@ def joint_factors(
         units, keys = [unit] * n, [field] * n
     out = []
     for u, key, kind, name in zip(units, keys, types, names, strict=True):
-        table = ANGLE_UNITS if kind == "revolute" else LENGTH_UNITS
+        table, allowed = _REVOLUTE if kind == "revolute" else _PRISMATIC
         if u not in table:
-            allowed = (
-                "an angle unit (rad or deg)"
-                if kind == "revolute"
-                else "a length unit (m, cm or mm)"
-            )
             hint = "" if isinstance(unit, list) else '; give one unit per joint, e.g. ["deg", "mm"]'
             raise InputError(source, key, f"{kind} joint {name} needs {allowed}, got {u!r}{hint}")
         out.append(table[u])
