@@ -12,7 +12,6 @@ both, and :attr:`Targets.f_d_eq1` is the one the controller (7) and the analysis
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -206,17 +205,12 @@ def load_scenario(
     workspace
         ``"q1=20:70,q2=-80:-30"`` in degrees, replacing ``[workspace]``.
     """
-    source = str(path)
-    data = copy.deepcopy(read_toml(path))
+    data = read_toml(path)  # a new dict: overrides may change it
     if not overrides and workspace is None:
-        return _validate(data, source, Path(path), None)
-    from fpc_verify.model.scenario_input import _from_command_line, _set_override
+        return _validate(data, str(path), Path(path), None)
+    from fpc_verify.model.scenario_input import validate_with_options
 
-    keys = [_set_override(data, item) for item in overrides]
-    try:
-        return _validate(data, source, Path(path), workspace)
-    except InputError as exc:
-        raise _from_command_line(exc, source, keys, workspace is not None) from None
+    return validate_with_options(data, str(path), Path(path), overrides, workspace)
 
 
 def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Scenario:

@@ -10,6 +10,7 @@ loader a recheck of a plain certificate runs stays small.
 from __future__ import annotations
 
 import re
+from pathlib import Path
 from typing import Any
 
 from fpc_verify.errors import InputError
@@ -119,6 +120,20 @@ def parse_workspace(text: str, joints: list[str], types=None) -> dict[str, Any]:
     if types is None or "prismatic" not in types:
         return {"unit": "deg", **box}
     return {"unit": ["deg" if t == "revolute" else "m" for t in types], **box}
+
+
+def validate_with_options(
+    data: dict, source: str, path: Path, overrides: list[str], workspace: str | None
+):
+    """:func:`fpc_verify.model.scenario.load_scenario` with ``--set`` overrides and/or a
+    ``--workspace``: an error in a value that came from one of them blames that option."""
+    from fpc_verify.model.scenario import _validate
+
+    keys = [_set_override(data, item) for item in overrides]
+    try:
+        return _validate(data, source, path, workspace)
+    except InputError as exc:
+        raise _from_command_line(exc, source, keys, workspace is not None) from None
 
 
 def _from_command_line(

@@ -54,11 +54,9 @@ class Table:
         return name in self.data
 
     def get(self, name: str, default: Any = _MISSING) -> Any:
-        if name not in self.data:
-            if default is _MISSING:
-                raise self.error(name, "missing field")
-            return default
-        return self.data[name]
+        if name not in self.data and default is _MISSING:
+            raise self.error(name, "missing field")
+        return self.data.get(name, default)
 
     def table(self, name: str, default: Any = _MISSING) -> Table:
         value = self.get(name, {} if default is not _MISSING else _MISSING)
