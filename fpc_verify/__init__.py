@@ -12,8 +12,8 @@ Public Python API (the command-line tools are thin views over it)::
 ``load_robot``, ``load_scenario``, ``certify``, ``check_proofs``, ``check_saturation``,
 ``simulate``, ``report`` and ``recheck`` are defined in :mod:`fpc_verify._api`; ``sweep``,
 ``falsify``, ``replay`` and their result types (``Counterexample``, ``FalsifyResult``) in
-:mod:`fpc_verify.scale`. All are loaded on first use (PEP 562), so ``import fpc_verify`` imports
-nothing else.
+:mod:`fpc_verify.scale`. All are loaded on first use (PEP 562, the table of them is
+:data:`fpc_verify._api.ALL`), so ``import fpc_verify`` imports nothing else.
 """
 
 from __future__ import annotations
@@ -22,34 +22,16 @@ from typing import Any
 
 __version__ = "0.1.0"
 
-#: defined in fpc_verify._api
-_API = (
-    "load_robot",
-    "load_scenario",
-    "certify",
-    "check_proofs",
-    "check_saturation",
-    "simulate",
-    "report",
-    "recheck",
-)
-_SCALE = ("sweep", "falsify", "replay", "Counterexample", "FalsifyResult")  # fpc_verify.scale
-__all__ = [*_API, *_SCALE]
-
-_MODULES = {"certify", "recheck", "report"}  # sub-modules that are callable as the API function
-
 
 def __getattr__(name: str) -> Any:
-    import importlib
+    # The public names (and ``__all__``) are resolved by fpc_verify._api, imported on first use:
+    # a command that never asks for one (a recheck) never loads their table.
+    from fpc_verify._api import package_attribute
 
-    if name in _MODULES:
-        return importlib.import_module(f"{__name__}.{name}")
-    if name in _SCALE:
-        return getattr(importlib.import_module(f"{__name__}.scale"), name)
-    if name in __all__:
-        return getattr(importlib.import_module(f"{__name__}._api"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return package_attribute(name)
 
 
 def __dir__() -> list[str]:
-    return sorted([*globals(), *__all__])
+    from fpc_verify._api import ALL
+
+    return sorted([*globals(), *ALL])

@@ -32,7 +32,29 @@ NAMES = (
     "recheck",
 )
 
+#: fpc_verify.scale's public names (``fpc_verify.sweep``, ...)
+SCALE = ("sweep", "falsify", "replay", "Counterexample", "FalsifyResult")
+#: ``fpc_verify.__all__``
+ALL = [*NAMES, *SCALE]
+#: sub-modules that are callable as the API function of the same name
+_MODULES = {"certify", "recheck", "report"}
+
 PathLike = str | os.PathLike
+
+
+def package_attribute(name: str) -> Any:
+    """``fpc_verify.NAME`` (PEP 562): ``__all__``, the functions below, fpc_verify.scale's names."""
+    import importlib
+
+    if name == "__all__":
+        return ALL
+    if name in _MODULES:
+        return importlib.import_module(f"fpc_verify.{name}")
+    if name in SCALE:
+        return getattr(importlib.import_module("fpc_verify.scale"), name)
+    if name in NAMES:
+        return globals()[name]
+    raise AttributeError(f"module 'fpc_verify' has no attribute {name!r}")
 
 
 def load_robot(path: PathLike) -> Robot:
