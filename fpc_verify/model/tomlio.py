@@ -25,9 +25,7 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     Limits (``docs/file-format.md``): ``max_toml_bytes``, ``max_literal_digits`` (checked on the
     text, before ``tomllib`` converts a literal) and ``max_nesting``.
     """
-    src = str(path)
-    text = read_text_limited(path, "max_toml_bytes")
-    return _loads(text, src, "")
+    return _loads(read_text_limited(path, "max_toml_bytes"), str(path), "")
 
 
 def _loads(text: str, source: str, field: str) -> dict[str, Any]:
