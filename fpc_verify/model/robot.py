@@ -264,9 +264,7 @@ def load_robot(path: str | Path) -> Robot:
         kin = top.table("kinematics")
         kin.unknown_keys({"x", "names"})
         x = _vector(kin, "x", None, symbols)
-        task_names = tuple(
-            kin.list("names", x.shape[0], default=[f"x{i + 1}" for i in range(len(x))])
-        )
+        task_names = kin.list("names", x.shape[0], default=[f"x{i + 1}" for i in range(len(x))])
         dyn = top.table("dynamics")
         dyn.unknown_keys({"H", "g", "U", "friction", "torque_limits", "C"})
         H = _square(dyn, "H", n, symbols, symmetric=True)
