@@ -29,20 +29,15 @@ BOX_POINTS = 64
 _MAX_CORNERS = 256
 
 
+#: the file field of each model part of an explicit robot (one derived from a DH table or
+#: another description is blamed on that table: the field is its form)
+_EXPLICIT = {"x": "kinematics.x", "H": "dynamics.H", "g": "dynamics.g", "F": "dynamics.friction"}
+
+
 def _fields(robot: Robot) -> list[tuple[str, str, sp.Matrix]]:
     """(file field, matrix name, matrix) of the model parts read from the file."""
-    if robot.form != "explicit":  # derived from a DH table (or another description): its table
-        return [(robot.form, name, M) for name, M in zip("xHgF", _parts(robot), strict=True)]
-    return [
-        ("kinematics.x", "x", robot.x),
-        ("dynamics.H", "H", robot.H),
-        ("dynamics.g", "g", robot.g),
-        ("dynamics.friction", "F", robot.F),
-    ]
-
-
-def _parts(robot: Robot) -> tuple[sp.Matrix, ...]:
-    return robot.x, robot.H, robot.g, robot.F
+    form = robot.form
+    return [(_EXPLICIT[n] if form == "explicit" else form, n, getattr(robot, n)) for n in "xHgF"]
 
 
 def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[float]] = ()):
@@ -50,10 +45,8 @@ def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[floa
     lo = np.array([b[0] for b in box], dtype=float)
     hi = np.array([b[1] for b in box], dtype=float)
     pts = [(lo + hi) / 2]
-    for k, corner in enumerate(itertools.product(*box)):
-        if k >= _MAX_CORNERS:
-            break
-        pts.append(np.array(corner, dtype=float))
+    corners = itertools.islice(itertools.product(*box), _MAX_CORNERS)
+    pts.extend(np.array(corner, dtype=float) for corner in corners)
     rng = np.random.default_rng(20260101)
     pts.extend(lo + (hi - lo) * rng.random((BOX_POINTS, len(box))))
     pts.extend(np.asarray(e, dtype=float) for e in extra)
@@ -61,9 +54,23 @@ def box_points(box: Sequence[tuple[float, float]], extra: Iterable[Sequence[floa
 
 
 def check_substituted(robot: Robot) -> None:
-    """x, H, g, F finite once the parameters take their values (``1/(L1 - 0.35)`` with
-    ``L1 = 0.35`` is not): checked at load, for every command."""
+    """The checks that need the parameter values, at load, for every command: constant
+    friction not negative, no symbol without a value, and x, H, g, F finite once the parameters
+    take their values (``1/(L1 - 0.35)`` with ``L1 = 0.35`` is not)."""
     vals = robot.values
+    for i in range(robot.n):
+        f = robot.F[i, i].subs(vals)
+        if f.is_number and f < 0:
+            key = {"explicit": "dynamics", "dh": "dh", "urdf": "urdf"}[robot.form] + ".friction"
+            raise InputError(
+                robot.source, f"{key}[{i}]", f"friction must not be negative, got {float(f):g}"
+            )
+    free = set().union(*(e.free_symbols for e in (robot.H, robot.x, robot.g, robot.F)))
+    unknown = free - set(vals) - set(robot.q)
+    if unknown:
+        raise InputError(
+            robot.source, "parameters", f"symbol without value: {sorted(map(str, unknown))}"
+        )
     for par in robot.parameters:  # after unit conversion ("mm^-12" multiplies by 1e36)
         check_constant(par.value, robot.source, f"parameters.{par.symbol.name}")
     lim = "dynamics.torque_limits" if robot.form == "explicit" else robot.form

@@ -19,6 +19,7 @@ so identities can be checked for all parameter values or for the file's values.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -103,18 +104,10 @@ class Robot:
     def substituted(self) -> Robot:
         """The same robot with every parameter replaced by its exact value (no free parameters)."""
         vals = self.values
-        sub = lambda M: None if M is None else M.xreplace(vals)  # noqa: E731
-        return replace(
-            self,
-            parameters=(),
-            x=sub(self.x),
-            H=sub(self.H),
-            g=sub(self.g),
-            F=sub(self.F),
-            C_given=sub(self.C_given),
-            T=tuple(sp.sympify(t).xreplace(vals) for t in self.T),
-            pitch_cos2=None if self.pitch_cos2 is None else self.pitch_cos2.xreplace(vals),
-        )
+        parts = {k: getattr(self, k) for k in ("x", "H", "g", "F", "C_given", "pitch_cos2")}
+        subbed = {k: None if v is None else v.xreplace(vals) for k, v in parts.items()}
+        T = tuple(sp.sympify(t).xreplace(vals) for t in self.T)
+        return replace(self, parameters=(), T=T, **subbed)
 
 
 def velocity_name(joint: str) -> str:
@@ -172,24 +165,23 @@ def _square(tab: Table, key: str, n: int, symbols, symmetric: bool) -> sp.Matrix
     M = sp.zeros(n, n)
     full = all(isinstance(r, list) and len(r) == n for r in rows)
     for i, row in enumerate(rows):
-        want = n if (full or not symmetric) else n - i
-        if not isinstance(row, list) or len(row) != want:
+        first = 0 if (full or not symmetric) else i  # the column of row[0]
+        if not isinstance(row, list) or len(row) != n - first:
             shape = "n entries" if not symmetric else f"{n - i} (upper triangle) or {n} entries"
             raise InputError(tab.source, f"{tab.key(key)}[{i}]", f"wrong shape: row needs {shape}")
         for k, v in enumerate(row):
-            j = k if (full or not symmetric) else i + k
+            j = first + k
             M[i, j] = parse_expr(v, symbols, tab.source, f"{tab.key(key)}[{i}][{k}]")
             if symmetric and not full:
                 M[j, i] = M[i, j]
     if symmetric and full:
-        for i in range(n):
-            for j in range(i + 1, n):
-                if sp.expand(M[i, j] - M[j, i]) != 0:
-                    raise InputError(
-                        tab.source,
-                        f"{tab.key(key)}[{i}][{j}]",
-                        f"H not symmetric: H[{i}][{j}] != H[{j}][{i}]",
-                    )
+        for i, j in itertools.combinations(range(n), 2):
+            if sp.expand(M[i, j] - M[j, i]) != 0:
+                raise InputError(
+                    tab.source,
+                    f"{tab.key(key)}[{i}][{j}]",
+                    f"H not symmetric: H[{i}][{j}] != H[{j}][{i}]",
+                )
     return M
 
 
@@ -215,8 +207,7 @@ def _limits(tab: Table, n: int, types=None) -> tuple[sp.Expr, ...]:
 def _friction(tab: Table, n: int, symbols) -> sp.Matrix:
     if not tab.has("friction"):
         raise tab.error("friction", "missing field (diagonal viscous friction; use 0 for none)")
-    F = sp.diag(*_vector(tab, "friction", n, symbols))
-    return F
+    return sp.diag(*_vector(tab, "friction", n, symbols))
 
 
 def load_robot(path: str | Path) -> Robot:
@@ -247,14 +238,12 @@ def load_robot(path: str | Path) -> Robot:
     notes = top.get("notes", [])
     if not isinstance(notes, list) or not all(isinstance(s, str) for s in notes):
         raise top.error("notes", "expected a list of strings")
+    urdf = None  # the [urdf] table and its chain's joints, for the URDF form
     if form == "urdf":
         from fpc_verify.model.urdf import urdf_joints
 
-        if top.has("joints"):
-            raise top.error("joints", "not used in the URDF form: joints come from the URDF chain")
-        urdf_tab = top.table("urdf")
-        chain = urdf_joints(urdf_tab, Path(path).parent)
-        names, types = chain.names, chain.types
+        urdf = urdf_joints(top, Path(path).parent)
+        names, types = urdf[1].names, urdf[1].types
     else:
         joints = top.table("joints")
         joints.unknown_keys({"names", "types"})
@@ -275,9 +264,7 @@ def load_robot(path: str | Path) -> Robot:
         kin = top.table("kinematics")
         kin.unknown_keys({"x", "names"})
         x = _vector(kin, "x", None, symbols)
-        task_names = tuple(
-            kin.list("names", x.shape[0], default=[f"x{i + 1}" for i in range(len(x))])
-        )
+        task_names = kin.list("names", x.shape[0], default=[f"x{i + 1}" for i in range(len(x))])
         dyn = top.table("dynamics")
         dyn.unknown_keys({"H", "g", "U", "friction", "torque_limits", "C"})
         H = _square(dyn, "H", n, symbols, symmetric=True)
@@ -295,7 +282,6 @@ def load_robot(path: str | Path) -> Robot:
     else:  # a serial chain (DH or URDF): model/chain.py, loaded only for such robots
         from fpc_verify.model.chain import chain_parts
 
-        urdf = (urdf_tab, chain) if form == "urdf" else None
         parts = chain_parts(form, top, urdf, q, types, symbols, values)
         x, H, g, F, T, task_names, phases, pitch_cos2 = parts
         params += phases
@@ -318,26 +304,7 @@ def load_robot(path: str | Path) -> Robot:
         joint_types=tuple(types),
         pitch_cos2=pitch_cos2,
     )
-    _validate_numbers(robot)
     from fpc_verify.model.finite import check_substituted  # issue 14: finite with the values
 
     check_substituted(robot)
     return robot
-
-
-def _validate_numbers(robot: Robot) -> None:
-    """Checks that need the parameter values: constant friction must not be negative."""
-    vals = robot.values
-    for i in range(robot.n):
-        f = robot.F[i, i].subs(vals)
-        if f.is_number and f < 0:
-            key = {"explicit": "dynamics", "dh": "dh", "urdf": "urdf"}[robot.form] + ".friction"
-            raise InputError(
-                robot.source, f"{key}[{i}]", f"friction must not be negative, got {float(f):g}"
-            )
-    free = set().union(*(e.free_symbols for e in (robot.H, robot.x, robot.g, robot.F)))
-    unknown = free - set(vals) - set(robot.q)
-    if unknown:
-        raise InputError(
-            robot.source, "parameters", f"symbol without value: {sorted(map(str, unknown))}"
-        )

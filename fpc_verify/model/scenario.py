@@ -12,8 +12,6 @@ both, and :attr:`Targets.f_d_eq1` is the one the controller (7) and the analysis
 
 from __future__ import annotations
 
-import copy
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,8 +28,6 @@ FORCE_CONVENTIONS = ("sensor", "eq1")
 #: "world": the paper's (7) in task coordinates x; "wall": (7) in z = R x, R with rows (t, n)
 #: of the plane (t = (-n_2, n_1)), gains given per wall-frame axis (Proposition 1'').
 FRAMES = ("world", "wall")
-#: names of the wall-frame axes, in the order of the gain vectors: tangential, then normal
-WALL_AXES = ("t", "n")
 GAIN_KEYS = ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E", "L_P", "L_F", "L_D", "L_E")
 
 
@@ -137,11 +133,11 @@ class Scenario:
         return self.robot.m
 
     def wall_rotation(self) -> tuple[tuple[float, ...], ...]:
-        """R of the wall frame (rows t, n; z = R x), or the identity for the world frame."""
-        if self.frame != "wall":
-            return tuple(tuple(float(i == j) for j in range(self.m)) for i in range(self.m))
-        n1, n2 = self.environment.normal
-        return ((-n2, n1), (n1, n2))
+        """R of the wall frame (rows t, n; z = R x), or the identity for the world frame
+        (:func:`fpc_verify.model.plane.wall_rotation`: only the simulator asks)."""
+        from fpc_verify.model.plane import wall_rotation
+
+        return wall_rotation(self)
 
 
 def _diag(tab: Table, name: str, m: int, positive=True, default=None):
@@ -151,17 +147,14 @@ def _diag(tab: Table, name: str, m: int, positive=True, default=None):
 
 
 def _gains(tab: Table, m: int) -> Gains:
-    allowed = {*GAIN_KEYS, "saturation"}
-    tab.unknown_keys(allowed)
+    tab.unknown_keys({*GAIN_KEYS, "saturation"})
     sat = tab.table("saturation", default={})
     sat.unknown_keys({"P", "F", "D", "E"})
     kinds = {
         t: sat.string(t, default=d, choices=SATURATIONS)
         for t, d in (("P", "sigma_s"), ("F", "sigma_s"), ("D", "sigma_h"), ("E", "sigma_s"))
     }
-    vals = {
-        k: _diag(tab, k, m) for k in ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E")
-    }
+    vals = {k: _diag(tab, k, m) for k in GAIN_KEYS if not k.startswith("L_")}
     lin = {}
     for t in "PFDE":
         key = f"L_{t}"
@@ -185,34 +178,17 @@ def _gains(tab: Table, m: int) -> Gains:
 
 
 def _environment(tab: Table, m: int) -> Environment:
-    kind = tab.string("type", choices=("plane", "spring"))
-    if kind == "plane":
-        tab.unknown_keys(
-            {"type", "point", "normal", "stiffness", "damping", "force_bound", "printed_K_e"}
-        )
-        point = tuple(tab.numbers("point", m))
-        normal = tab.numbers("normal", m)
-        norm = math.sqrt(sum(v * v for v in normal))
-        if norm == 0:
-            raise tab.error("normal", "zero vector")
-        env = Environment(
-            "plane",
-            point=point,
-            normal=tuple(v / norm for v in normal),
-            stiffness=tab.number("stiffness", positive=True),
-            damping=tab.number("damping", 0.0, nonneg=True),
-            force_bound=_diag(tab, "force_bound", m, default=()) or None,
-            printed_K_e=_diag(tab, "printed_K_e", m, positive=False, default=()) or None,
-        )
-    else:
-        tab.unknown_keys({"type", "K_e", "x_e", "force_bound"})
-        env = Environment(
-            "spring",
-            K_e=tuple(tab.numbers("K_e", m, positive=True)),
-            x_e=tuple(tab.numbers("x_e", m)),
-            force_bound=_diag(tab, "force_bound", m, default=()) or None,
-        )
-    return env
+    if tab.string("type", choices=("plane", "spring")) == "plane":
+        from fpc_verify.model.plane import plane_environment
+
+        return plane_environment(tab, m)
+    tab.unknown_keys({"type", "K_e", "x_e", "force_bound"})
+    return Environment(
+        "spring",
+        K_e=tuple(tab.numbers("K_e", m, positive=True)),
+        x_e=tuple(tab.numbers("x_e", m)),
+        force_bound=_diag(tab, "force_bound", m, default=()) or None,
+    )
 
 
 def load_scenario(
@@ -229,17 +205,12 @@ def load_scenario(
     workspace
         ``"q1=20:70,q2=-80:-30"`` in degrees, replacing ``[workspace]``.
     """
-    source = str(path)
-    data = copy.deepcopy(read_toml(path))
+    data = read_toml(path)  # a new dict: overrides may change it
     if not overrides and workspace is None:
-        return _validate(data, source, Path(path), None)
-    from fpc_verify.model.scenario_input import _from_command_line, _set_override
+        return _validate(data, str(path), Path(path), None)
+    from fpc_verify.model.scenario_input import validate_with_options
 
-    keys = [_set_override(data, item) for item in overrides]
-    try:
-        return _validate(data, source, Path(path), workspace)
-    except InputError as exc:
-        raise _from_command_line(exc, source, keys, workspace is not None) from None
+    return validate_with_options(data, str(path), Path(path), overrides, workspace)
 
 
 def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Scenario:
@@ -273,18 +244,13 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
     ctl = top.table("controller", default={})
     ctl.unknown_keys({"frame"})
     frame = ctl.string("frame", default="world", choices=FRAMES)
-    gtab = top.table("gains")
-    if frame == "wall":
-        from fpc_verify.model.scenario_input import _named_wall_gains
+    if frame == "wall":  # gains by axis name, a plane, m = 2: model/plane.py
+        from fpc_verify.model.plane import wall_gains_and_environment
 
-        _named_wall_gains(gtab)
-    gains = _gains(gtab, m)
-    env = _environment(top.table("environment"), m)
-    if frame == "wall":
-        if env.kind != "plane":
-            raise ctl.error("frame", f'"wall" needs a plane environment, not a {env.kind}')
-        if m != 2:
-            raise ctl.error("frame", f'"wall" is built for planar tasks (m = 2), not m = {m}')
+        gains, env = wall_gains_and_environment(top, ctl, m)
+    else:
+        gains = _gains(top.table("gains"), m)
+        env = _environment(top.table("environment"), m)
 
     tg = top.table("targets")
     tg.unknown_keys({"x_d", "f_d", "force_convention"})

@@ -1,7 +1,8 @@
 """The parts of the scenario loader that only some inputs need.
 
-``--set section.key=value`` overrides, ``--workspace`` strings, the blame of an error on the
-command-line option it came from, and wall-frame gains written by axis name. Imported by
+``--set section.key=value`` overrides, ``--workspace`` strings, integer options (``--samples``),
+the blame of an error on the command-line option it came from, and wall-frame gains written by
+axis name. Imported by
 :func:`fpc_verify.model.scenario.load_scenario` only when such an input is given, so that the
 loader a recheck of a plain certificate runs stays small.
 """
@@ -9,12 +10,23 @@ loader a recheck of a plain certificate runs stays small.
 from __future__ import annotations
 
 import re
+from pathlib import Path
 from typing import Any
 
 from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
-from fpc_verify.model.scenario import GAIN_KEYS, WALL_AXES
-from fpc_verify.model.tomlio import Table, _loads, check_number
+from fpc_verify.model.tomlio import _loads, check_number
+
+
+def check_count(value: int, source: str, field: str, name: str, lo: int = 1) -> int:
+    """An integer option such as ``--samples``: ``lo <= value <= limit``."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise InputError(source, field, f"expected an integer, got {type(value).__name__}")
+    if value < lo:
+        raise InputError(source, field, f"must be an integer >= {lo}, got {value}")
+    if value > limit(name):
+        raise exceeded(source, field, f"{value} is too large", name)
+    return value
 
 
 def parse_value(text: str, source: str, field: str) -> Any:
@@ -110,6 +122,20 @@ def parse_workspace(text: str, joints: list[str], types=None) -> dict[str, Any]:
     return {"unit": ["deg" if t == "revolute" else "m" for t in types], **box}
 
 
+def validate_with_options(
+    data: dict, source: str, path: Path, overrides: list[str], workspace: str | None
+):
+    """:func:`fpc_verify.model.scenario.load_scenario` with ``--set`` overrides and/or a
+    ``--workspace``: an error in a value that came from one of them blames that option."""
+    from fpc_verify.model.scenario import _validate
+
+    keys = [_set_override(data, item) for item in overrides]
+    try:
+        return _validate(data, source, path, workspace)
+    except InputError as exc:
+        raise _from_command_line(exc, source, keys, workspace is not None) from None
+
+
 def _from_command_line(
     exc: InputError, source: str, keys: list[str], workspace: bool
 ) -> InputError:
@@ -125,18 +151,3 @@ def _from_command_line(
         if exc.field and key.startswith(exc.field + "."):
             return InputError("command line", f"--set {clip(key, 60)}", exc.problem)
     return exc
-
-
-def _named_wall_gains(tab: Table) -> None:
-    """Wall-frame gains may be written by axis name, ``K_P = { t = 80, n = 8 }``: turn each
-    such table into the (t, n) list the rest of the loader reads."""
-    for key in GAIN_KEYS:
-        val = tab.get(key, None)
-        if not isinstance(val, dict):
-            continue
-        sub = tab.table(key)
-        sub.unknown_keys(set(WALL_AXES))
-        for ax in WALL_AXES:
-            if not sub.has(ax):
-                raise sub.error(ax, "missing (a wall-frame gain names both axes t and n)")
-        tab.data[key] = [val[ax] for ax in WALL_AXES]

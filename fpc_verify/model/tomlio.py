@@ -14,12 +14,7 @@ from typing import Any
 
 from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
-from fpc_verify.model.files import (
-    check_bracket_depth,
-    check_digit_runs,
-    check_nesting,
-    read_text_limited,
-)
+from fpc_verify.model.files import check_nesting, parse_limited, read_text_limited
 
 _MISSING = object()
 
@@ -30,20 +25,11 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     Limits (``docs/file-format.md``): ``max_toml_bytes``, ``max_literal_digits`` (checked on the
     text, before ``tomllib`` converts a literal) and ``max_nesting``.
     """
-    src = str(path)
-    text = read_text_limited(path, "max_toml_bytes")
-    return _loads(text, src, "")
+    return _loads(read_text_limited(path, "max_toml_bytes"), str(path), "")
 
 
 def _loads(text: str, source: str, field: str) -> dict[str, Any]:
-    check_digit_runs(text, source)
-    check_bracket_depth(text, source, field)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(source, field, f"malformed TOML: {clip(str(exc), 120)}") from None
-    except (ValueError, RecursionError, OverflowError) as exc:  # a literal tomllib cannot convert
-        raise InputError(source, field, f"malformed TOML: {clip(str(exc), 120)}") from None
+    data = parse_limited(text, source, field, "TOML", tomllib.loads)
     check_nesting(data, source, field)
     return data
 
@@ -66,11 +52,9 @@ class Table:
         return name in self.data
 
     def get(self, name: str, default: Any = _MISSING) -> Any:
-        if name not in self.data:
-            if default is _MISSING:
-                raise self.error(name, "missing field")
-            return default
-        return self.data[name]
+        if name not in self.data and default is _MISSING:
+            raise self.error(name, "missing field")
+        return self.data.get(name, default)
 
     def table(self, name: str, default: Any = _MISSING) -> Table:
         value = self.get(name, {} if default is not _MISSING else _MISSING)
@@ -100,15 +84,8 @@ class Table:
             raise self.error(name, f"wrong shape: expected {length} entries, got {len(value)}")
         return value
 
-    def numbers(
-        self,
-        name: str,
-        length: int | None = None,
-        default: Any = _MISSING,
-        positive=False,
-        nonneg=False,
-    ) -> list[float]:
-        values = self.list(name, length, default)
+    def numbers(self, name: str, length: int | None = None, positive=False, nonneg=False):
+        values = self.list(name, length)
         return [
             check_number(v, self.source, f"{self.key(name)}[{i}]", positive, nonneg)
             for i, v in enumerate(values)
