@@ -37,55 +37,25 @@ from fpc_verify.paper import level_sets as ls
 
 PREC = 128
 LASALLE = "LaSalle's invariance principle (Khalil, Nonlinear Systems, 3rd ed., Thm 4.4)"
-ASSUMED = (
-    "continuous-time control (the sampled loop is not covered)",
-    "exact force measurement",
-    "frictionless, undamped contact",
-    "exact model (the robot file's parameters)",
-)
 
 
 @dataclass(frozen=True)
 class EndToEnd:
-    """The regional statement and every number it rests on (outward-rounded floats)."""
+    """The regional statement's checks and every number they rest on (outward-rounded floats)."""
 
     statement_id: str  # "1'" (spring) or "1''" (wall frame)
     status: str
-    statement: str
     evidence: tuple[str, ...]
     V0_upper: float | None = None
     level: dict | None = None
     q_star: tuple[tuple[float, float], ...] | None = None
-    z_star: tuple[tuple[float, float], ...] | None = None
     x_star: tuple[tuple[float, float], ...] | None = None
     lhs_41: float | None = None  # upper end of sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2)
     u_M_lower: float | None = None
     witness: dict | None = None  # {"q_center": [...], "q_radius": r}: the Krawczyk box of q*
     obstructions: tuple[dict, ...] = ()
-    assumptions: tuple[str, ...] = ASSUMED
     cites: str = LASALLE
     checks: dict = field(default_factory=dict)
-
-    def to_dict(self) -> dict:
-        pairs = lambda v: None if v is None else [list(x) for x in v]  # noqa: E731
-        return {
-            "statement_id": self.statement_id,
-            "status": self.status,
-            "statement": self.statement,
-            "evidence": list(self.evidence),
-            "V0_upper": self.V0_upper,
-            "level": self.level,
-            "q_star": pairs(self.q_star),
-            "z_star": pairs(self.z_star),
-            "x_star": pairs(self.x_star),
-            "lhs_41": self.lhs_41,
-            "u_M_lower": self.u_M_lower,
-            "witness": self.witness,
-            "obstructions": list(self.obstructions),
-            "assumptions": list(self.assumptions),
-            "cites": self.cites,
-            "checks": dict(self.checks),
-        }
 
 
 def _enc(a: arb) -> tuple[float, float]:
@@ -158,10 +128,6 @@ def evaluate(
     """
     sid = "1''" if frame == "wall" else "1'"
     W = list(sc.workspace)
-    statement = (
-        f"Proposition {sid}: from q(0) at rest the robot stays in W, no actuator saturates, and "
-        "it converges to the equilibrium x*"
-    )
     ev, checks = [], {}
     with ctx.workprec(PREC):
         if frame == "wall":
@@ -186,7 +152,7 @@ def evaluate(
         if any(z is None for z in zs):
             checks["z*"] = NOT_REFUTED
             return EndToEnd(
-                sid, NOT_REFUTED, statement, (*ev, "no certified root of St_j"),
+                sid, NOT_REFUTED, (*ev, "no certified root of St_j"),
                 lhs_41=lhs_41, u_M_lower=u_lo, checks=checks,
             )  # fmt: skip
         checks["z*"] = PROVED
@@ -235,12 +201,10 @@ def evaluate(
     return EndToEnd(
         sid,
         status,
-        statement,
         tuple(ev),
         V0_upper=V0,
         level=level.to_dict(),
         q_star=q_star,
-        z_star=tuple(_enc(z) for z in zs),
         x_star=tuple(_enc(x) for x in x_star),
         lhs_41=lhs_41,
         u_M_lower=u_lo,
