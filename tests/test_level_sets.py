@@ -91,9 +91,9 @@ def test_level_bounds_bracket_the_sampled_boundary_minimum(spring):
     sc, axes, zb, zp, zs = spring
     lv = level_lower_bound(axes, zb, zp, zs, sc.workspace)
     sampled = _boundary_min(axes, zp, zs, sc.workspace)
-    assert lv.lower <= sampled + 1e-12
-    assert lv.lower <= lv.upper
-    assert (lv.upper - lv.lower) <= 2e-3 * lv.upper
+    assert lv["lower"] <= sampled + 1e-12
+    assert lv["lower"] <= lv["upper"]
+    assert (lv["upper"] - lv["lower"]) <= 2e-3 * lv["upper"]
 
 
 def test_a_larger_box_has_a_larger_level(spring):
@@ -101,13 +101,13 @@ def test_a_larger_box_has_a_larger_level(spring):
     small = level_lower_bound(axes, zb, zp, zs, sc.workspace)
     grown = [(a - 0.002, b + 0.002) for a, b in sc.workspace]
     big = level_lower_bound(axes, zb, zp, zs, grown)
-    assert big.lower > small.upper
+    assert big["lower"] > small["upper"]
 
 
 def test_spring_scenario_starts_below_its_level(spring):
     sc, axes, zb, zp, zs = spring
     lv = level_lower_bound(axes, zb, zp, zs, sc.workspace)
-    assert storage_upper_bound(axes, zp, zs, sc.q0, arb(0)) < lv.lower
+    assert storage_upper_bound(axes, zp, zs, sc.q0, arb(0)) < lv["lower"]
 
 
 def test_table4_in_the_wall_frame_starts_above_its_level():
@@ -119,8 +119,8 @@ def test_table4_in_the_wall_frame_starts_above_its_level():
     zs = [ax.root(-5, 5) for ax in axes]
     lv = level_lower_bound(axes, zb, zp, zs, sc.workspace)
     v0 = storage_upper_bound(axes, zp, zs, sc.q0, arb(0))
-    assert lv.lower <= _boundary_min(axes, zp, zs, sc.workspace) + 1e-12
-    assert v0 > 5 * lv.upper
+    assert lv["lower"] <= _boundary_min(axes, zp, zs, sc.workspace) + 1e-12
+    assert v0 > 5 * lv["upper"]
 
 
 def test_the_critical_point_search_finds_an_equilibrium_it_was_not_told_about():

@@ -27,6 +27,14 @@ def _close(a: float, b: float, tol: float = 1e-9) -> bool:
     return abs(a - b) <= tol * max(1.0, abs(b))
 
 
+def _filter_storage(sD, kD, b, theta):
+    """W(theta) = sum_j int_0^theta_j sigma_Dj(k_Dj r) dr / b_j (Proposition 1'), in arb."""
+    total = arb(0)
+    for s, k, bj, t in zip(sD, kD, b, theta, strict=True):
+        total = total + s.primitive(k * t) / (k * bj)
+    return total
+
+
 @pytest.fixture(scope="module")
 def wall():
     return load_scenario(ROBOTS / "scara_wall.toml", [])
@@ -68,14 +76,14 @@ def test_float_storage_matches_level_sets_balls_at_random_points(name, request):
             u_ball = ls.u_minus_ustar(ba, z_pt, zs_ball, list(q))
             u = float(ly.storage(fl, R @ num.x(q), zs))
             assert _close(u, float(u_ball.mid()), 1e-8), q
-        # W(theta) against level_sets.filter_storage
+        # W(theta) against its closed form in ball arithmetic
         g = sc.gains
         L_D = g.L_D or (None,) * sc.m
         sD = [ls.saturation(g.saturation["D"], L_D[j], g.M_D[j]) for j in range(sc.m)]
         kD = [ls.ball(v) for v in g.K_D]
         b = [ls.ball(v) for v in g.B]
         for th in rng.normal(0, 0.3, (20, sc.m)):
-            ref = ls.filter_storage(sD, kD, b, [arb(v) for v in th])
+            ref = _filter_storage(sD, kD, b, [arb(v) for v in th])
             assert _close(float(ly.filter_storage(sc, th[None])[0]), float(ref.mid())), th
 
 

@@ -181,12 +181,13 @@ def evaluate(
         # by (10) and W(theta(0)) = 0.
         V0 = ls.storage_upper_bound(axes, z_pt, zs, sc.q0, arb(0))
         level = ls.level_lower_bound(axes, z_box, z_pt, zs, W)
-        below = V0 < level.lower
+        below = V0 < level["lower"]
         checks["V(0) < l*(W)"] = PROVED if below else NOT_REFUTED
         ev.append(
-            f"V(0) <= {V0:.6g} {'<' if below else '>='} l*(W) >= {level.lower:.6g} "
-            f"(l* <= {level.upper:.6g}, attained near q = "
-            f"({', '.join(f'{np.rad2deg(v):.4g}' for v in level.where)}) deg on {level.face})"
+            f"V(0) <= {V0:.6g} {'<' if below else '>='} l*(W) >= {level['lower']:.6g} "
+            f"(l* <= {level['upper']:.6g}, attained near q = "
+            f"({', '.join(f'{np.rad2deg(v):.4g}' for v in level['where_rad'])}) deg on "
+            f"{level['face']})"
         )
         obstructions = ()
         if not below and search:  # untrusted: printed as reasons, never a verdict
@@ -203,7 +204,7 @@ def evaluate(
         status,
         tuple(ev),
         V0_upper=V0,
-        level=level.to_dict(),
+        level=level,
         q_star=q_star,
         x_star=tuple(_enc(x) for x in x_star),
         lhs_41=lhs_41,

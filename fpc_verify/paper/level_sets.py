@@ -183,26 +183,6 @@ class Axis:
 # -- the level over a joint box -----------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class Level:
-    """l*(Q) enclosed: ``lower`` is rigorous; ``upper`` and ``where`` come from evaluated points."""
-
-    lower: float
-    upper: float
-    where: tuple[float, ...]
-    face: str
-    boxes: int
-
-    def to_dict(self) -> dict:
-        return {
-            "lower": self.lower,
-            "upper": self.upper,
-            "where_rad": list(self.where),
-            "face": self.face,
-            "boxes": self.boxes,
-        }
-
-
 def _u_range(axes, z_of_box, z_star, box) -> arb:
     """U(z) - U* over a box; its lower end is a valid lower bound (U* <= Phi at any point)."""
     z = z_of_box(box)
@@ -229,15 +209,16 @@ def level_lower_bound(
     box: Sequence[tuple[float, float]],
     budget: int = 4000,
     rel_tol: float = 1e-3,
-) -> Level:
-    """Rigorous lower bound of min over the faces of ``box`` of U(z(q)) - U*.
+) -> dict:
+    """Rigorous lower bound of min over the faces of ``box`` of U(z(q)) - U*: ``lower`` (the
+    rigorous end), ``upper``, ``where_rad`` and ``face`` (the best evaluated point), ``boxes``.
 
     Branch and bound: each face is split along its widest side until the smallest leaf bound is
     within ``rel_tol`` of the best evaluated point, or the budget of boxes is spent. The returned
     lower bound is the minimum of the leaf bounds, each a ball-arithmetic enclosure.
     """
     heap: list = []
-    best_up, best_at, best_face, count = float("inf"), tuple(), "", 0
+    best_up, best_at, best_face, count = float("inf"), [], "", 0
     n = len(box)
     for i in range(n):
         for side, v in (("lower", box[i][0]), ("upper", box[i][1])):
@@ -252,7 +233,7 @@ def level_lower_bound(
         mid = [0.5 * (a + b) for a, b in face]
         up = hi_float(u_minus_ustar(axes, z_of_point, z_star, mid))
         if up < best_up:
-            best_up, best_at, best_face = up, tuple(mid), name
+            best_up, best_at, best_face = up, mid, name
         if best_up - lb <= rel_tol * max(abs(best_up), 1e-12) or count >= budget:
             break
         heapq.heappop(heap)
@@ -265,21 +246,13 @@ def level_lower_bound(
             slb = lo_float(_u_range(axes, z_of_box, z_star, sub))
             heapq.heappush(heap, (slb, count, sub, name))
             count += 1
-    lower = min(h[0] for h in heap) if heap else best_up
-    return Level(lower, best_up, best_at, best_face, count)
+    low = min(h[0] for h in heap) if heap else best_up
+    return {"lower": low, "upper": best_up, "where_rad": best_at, "face": best_face, "boxes": count}
 
 
 def storage_upper_bound(axes, z_of_point, z_star, q0, W_theta0: arb) -> float:
     """An upper bound of V(0) = U(z(q0)) - U* + W(theta0) for a start at rest (qdot = 0)."""
     return hi_float(u_minus_ustar(axes, z_of_point, z_star, q0) + W_theta0)
-
-
-def filter_storage(sD: Sequence[Sat], kD: Sequence[arb], b: Sequence[arb], theta) -> arb:
-    """W(theta) = sum_j int_0^theta_j sigma_Dj(k_Dj r) dr / b_j (Proposition 1')."""
-    total = arb(0)
-    for s, k, bj, t in zip(sD, kD, b, theta, strict=True):
-        total = total + s.primitive(k * t) / (k * bj)
-    return total
 
 
 # -- from a scenario ----------------------------------------------------------------------------

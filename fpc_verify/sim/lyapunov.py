@@ -316,7 +316,7 @@ def level_bounds(sc) -> tuple[float | None, float | None]:
         if any(z is None for z in zs):
             return None, None
         lev = ls.level_lower_bound(a, z_box, z_pt, zs, list(sc.workspace))
-    return float(lev.lower), float(lev.upper)
+    return float(lev["lower"]), float(lev["upper"])
 
 
 def wall_equilibrium(sc, G: dict | None = None):
