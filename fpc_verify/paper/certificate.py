@@ -21,6 +21,8 @@ these formulas are listed in :mod:`fpc_verify.certify`.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import reduce
+from types import SimpleNamespace
 
 from flint import arb, ctx
 
@@ -162,64 +164,26 @@ def constant_balls(bounds: dict) -> tuple[dict[str, arb | None], dict[str, arb],
     return iv, att, proved
 
 
-@dataclass(frozen=True)
-class GainBalls:
+def gain_balls(scenario) -> SimpleNamespace:
     """The gains (and T, K_e) as balls; sigma'_M of each term exact."""
-
-    m: int
-    n: int
-    K_P: list
-    K_F: list
-    K_D: list
-    A: list
-    B: list
-    M_P: list
-    M_F: list
-    M_D: list
-    M_E: list
-    T: list
-    k_e: list | None
-    sp_F: list
-    sp_P: list
-
-
-def gain_balls(scenario) -> GainBalls:
     g, env = scenario.gains, scenario.environment
-    bl = lambda v: [ball(x) for x in v]  # noqa: E731
-    spm = lambda s: [rational_ball(f.sigma_prime_M) for f in s]  # noqa: E731
-    vals = [bl(getattr(g, k)) for k in ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E")]
-    return GainBalls(
-        scenario.m,
-        scenario.robot.n,
-        *vals,
-        [rational_ball(t) for t in scenario.robot.T],
-        bl(env.K_e) if env.kind == "spring" else None,
-        spm(saturations(g, "F")),
-        spm(saturations(g, "P")),
-    )
+    names = ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E")
+    G = SimpleNamespace(m=scenario.m, n=scenario.robot.n)
+    for k in names:
+        setattr(G, k, [ball(x) for x in getattr(g, k)])
+    G.T = [rational_ball(t) for t in scenario.robot.T]
+    G.k_e = [ball(x) for x in env.K_e] if env.kind == "spring" else None
+    G.sp_F, G.sp_P = ([rational_ball(f.sigma_prime_M) for f in saturations(g, t)] for t in "FP")
+    return G
 
 
-def _max(xs):
-    out = xs[0]
-    for x in xs[1:]:
-        out = out.max(x)
-    return out
-
-
-def _min(xs):
-    out = xs[0]
-    for x in xs[1:]:
-        out = out.min(x)
-    return out
-
-
-def derived(C: dict, G: GainBalls, kappa: arb) -> dict[str, arb | None]:
+def derived(C: dict, G: SimpleNamespace, kappa: arb) -> dict[str, arb | None]:
     """(23)-(26), (18)-(22), (41) from constants ``C`` (balls; None if unknown) and gains ``G``."""
     m, n = G.m, G.n
     out: dict[str, arb | None] = {k: None for k in QUANTITY_KEYS}
     out["kappa"] = kappa
-    out["beta_P"] = _max([G.sp_P[j] * G.K_P[j] for j in range(m)])
-    out["beta_d"] = _min([G.A[j] / G.B[j] for j in range(m)])
+    out["beta_P"] = reduce(arb.max, [G.sp_P[j] * G.K_P[j] for j in range(m)])
+    out["beta_d"] = reduce(arb.min, [G.A[j] / G.B[j] for j in range(m)])
     out["B_FP"] = (
         sum((x * x for x in G.M_F), arb(0)).sqrt() + sum((x * x for x in G.M_P), arb(0)).sqrt()
     )
@@ -230,12 +194,12 @@ def derived(C: dict, G: GainBalls, kappa: arb) -> dict[str, arb | None]:
     BJ = [C.get(f"B_J{i + 1}") for i in range(n)]
     if all(x is not None for x in Bg + BJ):
         terms = [(G.T[i] - Bg[i]) / BJ[i] for i in range(n) if not BJ[i] <= 0]
-        out["u_M"] = _min(terms) if terms else None
+        out["u_M"] = reduce(arb.min, terms) if terms else None
     bd, fm = out["beta_d"], C.get("f_m")
     out["eps_2"] = bd / kappa
     if G.k_e is None:
         return out
-    out["beta_F"] = _max([G.sp_F[j] * G.K_F[j] * G.k_e[j] for j in range(m)])
+    out["beta_F"] = reduce(arb.max, [G.sp_F[j] * G.K_F[j] * G.k_e[j] for j in range(m)])
     bF, bP = out["beta_F"], out["beta_P"]
     mu_m, mu_M, kc34, fM = C.get("mu_m"), C.get("mu_M"), C.get("k_c34"), C.get("f_M")
     if None in (mu_m, mu_M, kc34, fM, fm):
@@ -245,7 +209,7 @@ def derived(C: dict, G: GainBalls, kappa: arb) -> dict[str, arb | None]:
     out["eps_1"] = (mu_m / (mu_M * mu_M * (bF + bP))).sqrt()
     out["eps_3"] = (bd * fm - kappa) / (bd * bM)
     out["eps_4"] = fm / (bM + fM * fM)
-    out["eps_M"] = _min([out[k] for k in ("eps_1", "eps_2", "eps_3", "eps_4")])
+    out["eps_M"] = reduce(arb.min, [out[k] for k in ("eps_1", "eps_2", "eps_3", "eps_4")])
     return out
 
 
@@ -255,17 +219,8 @@ def _enc(a: arb | None) -> dict | None:
 
 def sdp_constants(Q: dict, C_sound: dict) -> dict | None:
     """The worst-case ends (points) the single-matrix bounds need, or None if one is unknown."""
-    need = {
-        "kappa": Q["kappa"],
-        "beta_d": Q["beta_d"],
-        "beta_F": Q["beta_F"],
-        "beta_P": Q["beta_P"],
-        "beta_M": Q["beta_M"],
-        "f_m": C_sound.get("f_m"),
-        "f_M": C_sound.get("f_M"),
-        "mu_m": C_sound.get("mu_m"),
-        "mu_M": C_sound.get("mu_M"),
-    }
+    need = {k: Q[k] for k in ("kappa", "beta_d", "beta_F", "beta_P", "beta_M")}
+    need |= {k: C_sound.get(k) for k in ("f_m", "f_M", "mu_m", "mu_M")}
     if any(v is None for v in need.values()):
         return None
     lower = ("beta_d", "f_m", "mu_m")
@@ -393,17 +348,10 @@ def verdicts(conds: list[Condition], env_kind: str, sound: bool) -> tuple[str, s
         reasons += [f"{cid} fails: {by[cid].evidence}" for cid in na]
     else:
         missing = [cid for cid in PROP1_NEEDS if not proved(cid)]
-        if not (paper_route or sdp_route):
-            missing.append("(25)/(18) or (25')/(18')")
+        if not (paper_route or sdp_route):  # the reasons: whichever of (25), (25') fails
+            missing += [k for k in ("(25)", "(25')") if not proved(k)] or ["(18) and (18')"]
         prop1 = CERTIFIED if not missing else NOT_CERTIFIED
-        for cid in missing:
-            c = by.get(cid)
-            if c is not None:
-                reasons.append(f"{cid} {c.status}: {c.evidence}")
-            elif cid.startswith("(25)/"):
-                for k in ("(25)", "(25')"):
-                    if k in by and not proved(k):
-                        reasons.append(f"{k} {by[k].status}: {by[k].evidence}")
+        reasons += [f"{cid} {by[cid].status}: {by[cid].evidence}" for cid in missing if cid in by]
     sec4_ok = all(proved(c) for c in ("W", "A1", "(41)"))
     sec4 = CERTIFIED if sec4_ok else (NOT_APPLICABLE if "A1" in na else NOT_CERTIFIED)
     if not sec4_ok and "(41)" in by and not proved("(41)"):
@@ -413,10 +361,4 @@ def verdicts(conds: list[Condition], env_kind: str, sound: bool) -> tuple[str, s
     verdict = NOT_APPLICABLE if prop1 == NOT_APPLICABLE else prop1
     if verdict == CERTIFIED and sec4 != CERTIFIED:
         verdict = NOT_CERTIFIED
-    # keep order, drop duplicates
-    seen, uniq = set(), []
-    for r in reasons:
-        if r not in seen:
-            seen.add(r)
-            uniq.append(r)
-    return prop1, sec4, verdict, uniq
+    return prop1, sec4, verdict, list(dict.fromkeys(reasons))  # in order, without duplicates
