@@ -103,7 +103,7 @@ class RecheckReport:
     failures: list[str]
 
     def to_dict(self) -> dict:
-        return {"ok": self.ok, "checks": self.checks, "failures": self.failures}
+        return asdict(self)
 
 
 def diff(stored, fresh, path: str = "") -> list[str]:
@@ -126,11 +126,8 @@ def diff(stored, fresh, path: str = "") -> list[str]:
             key = a.get("id") if isinstance(a, dict) and "id" in a else i
             out += diff(a, b, f"{path}[{key}]")
         return out
-    if type(stored) is not type(fresh) and not (
-        isinstance(stored, int | float) and isinstance(fresh, int | float)
-    ):
-        return [f"{path}: stored {stored!r}, recomputed {fresh!r}"]
-    if stored != fresh:
+    numbers = isinstance(stored, int | float) and isinstance(fresh, int | float)
+    if stored != fresh or (type(stored) is not type(fresh) and not numbers):
         return [f"{path}: stored {stored!r}, recomputed {fresh!r}"]
     return out
 
@@ -250,8 +247,6 @@ def recheck(path: str | Path) -> RecheckReport:
         b = stored[name]
         try:
             ok, msg = recheck_bound(scenario.robot, b, box, key=name)
-        except InputError:
-            raise
         except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as exc:
             ok, msg = False, f"malformed bound: {exc}"
         (checks if ok else fails).append(f"constants.{name}: {msg}")

@@ -172,23 +172,18 @@ def kappa_condition(gains, kappa: float) -> tuple:
 def _a1(scenario, iv, att, proved):
     n = scenario.robot.n
     T = [ball(float(t)) for t in scenario.robot.T]
-    rows, best = [], None
+    rows = []
     for i in range(n):
         k = f"B_g{i + 1}"
-        c = make("A1", "both", (T[i], T[i]), (iv.get(k), att.get(k)), proved.get(k, False), "")
-        rows.append((i, c))
-        if best is None or (c.margin_upper or math.inf) < (best[1].margin_upper or math.inf):
-            best = (i, c)
-    i, c = best
-    status = (
-        REFUTED
-        if any(r.status == REFUTED for _, r in rows)
-        else PROVED
-        if all(r.status == PROVED for _, r in rows)
-        else NOT_REFUTED
-    )
+        rows.append(
+            make("A1", "both", (T[i], T[i]), (iv.get(k), att.get(k)), proved.get(k, False), "")
+        )
+    c = min(rows, key=lambda r: r.margin_upper or math.inf)  # the first of the tightest
+    st = {r.status for r in rows}
+    status = REFUTED if REFUTED in st else (PROVED if st == {PROVED} else NOT_REFUTED)
     detail = ", ".join(
-        f"T_{k + 1} = {float(scenario.robot.T[k]):g} vs B_g{k + 1} <= {r.rhs:.6g}" for k, r in rows
+        f"T_{k + 1} = {float(scenario.robot.T[k]):g} vs B_g{k + 1} <= {r.rhs:.6g}"
+        for k, r in enumerate(rows)
     )
     title = "Assumption 1: T_i > B_gi"
     return replace(c, title=title, holds=status == PROVED, status=status, evidence=detail)

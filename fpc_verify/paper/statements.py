@@ -260,15 +260,12 @@ def comparable(statements, skip_local: bool = False) -> list | None:
         return statements
     out = []
     for s in statements:
-        if not isinstance(s, dict):
-            out.append(s)
-            continue
-        if skip_local and s.get("id") == "local":
-            continue
-        c = {k: v for k, v in s.items() if k != "obstructions"}
-        if isinstance(c.get("reasons"), list):
-            c["reasons"] = [
-                r for r in c["reasons"] if not (isinstance(r, str) and r.startswith(SEARCH_PREFIX))
-            ]
-        out.append(c)
+        if isinstance(s, dict):
+            if skip_local and s.get("id") == "local":
+                continue
+            s = {k: v for k, v in s.items() if k != "obstructions"}
+            if isinstance(s.get("reasons"), list):
+                # (a JSON value that is no string never prints as "obstruction...")
+                s["reasons"] = [r for r in s["reasons"] if not str(r).startswith(SEARCH_PREFIX)]
+        out.append(s)
     return out
