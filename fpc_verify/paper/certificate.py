@@ -20,7 +20,8 @@ these formulas are listed in :mod:`fpc_verify.certify`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from copy import copy
+from dataclasses import dataclass, field, fields
 from functools import reduce
 from types import SimpleNamespace
 
@@ -59,10 +60,20 @@ QUANTITY_KEYS = (
 )
 
 
+#: Keys of :meth:`Certificate.to_dict` that differ from the field names (the file format's).
+_KEY = {"prop1": "proposition_1", "sec4": "section_4", "robot_source": "robot"}
+
+
 @dataclass
 class Certificate:
-    """Everything the verdict rests on. Views (text, JSON) are built from :meth:`to_dict`."""
+    """Everything the verdict rests on. Views (text, JSON) are built from :meth:`to_dict`,
+    whose keys follow the fields' order (the saved file's order)."""
 
+    verdict: str
+    prop1: str
+    sec4: str
+    reasons: list[str]
+    statement: list[str]
     scenario: str
     source: str
     robot_source: str
@@ -79,11 +90,6 @@ class Certificate:
     force_range: dict | None
     conditions: list[Condition]
     not_evaluated: list[str]
-    prop1: str
-    sec4: str
-    verdict: str
-    reasons: list[str]
-    statement: list[str]
     corrections: list[str]
     repairs: list[dict] = field(default_factory=list)
     #: issue 11: Proposition 1, 1', 1'', local side by side (fpc_verify.paper.statements);
@@ -94,8 +100,15 @@ class Certificate:
         return next((c for c in self.conditions if c.id == cid), None)
 
     def to_dict(self) -> dict:
-        eps = {k: self.quantities.get(k) for k in EPS_KEYS}
-        sdp = self.sdp or {}
+        d = {_KEY.get(f.name, f.name): copy(getattr(self, f.name)) for f in fields(self)}
+        d["workspace"] = dict(zip(d.pop("joints"), map(list, self.workspace), strict=True))
+        keep = ("sampled", "lower", "upper", "status", "witness")
+        d["constants"] = {
+            k: {**{f: v.get(f) for f in keep}, **v} for k, v in d["constants"].items()
+        }
+        d["conditions"] = [c.to_dict() for c in self.conditions]
+        q, sdp = self.quantities, self.sdp or {}
+        eps = {k: q.get(k) for k in EPS_KEYS}
         eps["eps_M_sdp"] = (
             None
             if sdp.get("eps_M_sdp") is None
@@ -106,37 +119,9 @@ class Certificate:
                 "alpha": sdp.get("alpha"),
             }
         )
-        keep = ("sampled", "lower", "upper", "status", "witness")
-        return {
-            "verdict": self.verdict,
-            "proposition_1": self.prop1,
-            "section_4": self.sec4,
-            "reasons": list(self.reasons),
-            "statement": list(self.statement),
-            "scenario": self.scenario,
-            "source": self.source,
-            "robot": self.robot_source,
-            "workspace": {j: list(b) for j, b in zip(self.joints, self.workspace, strict=True)},
-            "environment": self.environment,
-            "sound": self.sound,
-            "constants": {
-                k: {**{f: v.get(f) for f in keep}, **v} for k, v in self.constants.items()
-            },
-            "quantities": dict(self.quantities),
-            "attained": dict(self.attained),
-            "kappa_min": self.kappa_min,
-            "eps": eps,
-            "u_M": self.quantities.get("u_M"),
-            "lhs_41": self.quantities.get("lhs_41"),
-            "sdp": self.sdp,
-            "equilibrium": self.equilibrium,
-            "force_range": self.force_range,
-            "conditions": [c.to_dict() for c in self.conditions],
-            "not_evaluated": list(self.not_evaluated),
-            "corrections": list(self.corrections),
-            "repairs": list(self.repairs),
-            "statements": None if self.statements is None else list(self.statements),
-        }
+        views = {"eps": eps, "u_M": q.get("u_M"), "lhs_41": q.get("lhs_41")}
+        items, at = list(d.items()), list(d).index("sdp")  # the views precede the searches
+        return dict([*items[:at], *views.items(), *items[at:]])
 
 
 # ----------------------------------------------------------------------------- constants
