@@ -23,6 +23,7 @@ from fpc_verify.paper.level_sets import (
     wall_maps,
     world_maps,
 )
+from fpc_verify.paper.level_sets_wall import FreeAxis, WallAxis
 from tests.conftest import ROBOTS
 
 SATS = [saturation("sigma_s", 0.9, 1.0), saturation("sigma_h", None, 0.5), Sat("identity")]
@@ -46,7 +47,7 @@ def test_primitive_derivative_is_the_saturation(kind, y):
     psi=st.integers(0, 1),
 )
 def test_phi_derivative_is_St(env, r, psi):
-    ax = Axis(
+    ax = {"spring": Axis, "wall": WallAxis, "free": FreeAxis}[env](
         env,
         ball(3000),
         ball(0.01),

@@ -92,7 +92,8 @@ def saturation(kind: str, L=None, M=None) -> Sat:
 
 @dataclass(frozen=True)
 class Axis:
-    """St_j and Phi_j of one axis. ``env`` is "spring" (bilateral), "wall" or "free"."""
+    """St_j and Phi_j of one axis against a bilateral spring (``env`` "spring"); the wall and
+    free axes of Proposition 1'' are the subclasses of :mod:`fpc_verify.paper.level_sets_wall`."""
 
     env: str
     k: arb  # environment stiffness on the axis (unused for "free")
@@ -106,11 +107,7 @@ class Axis:
     psi: Sat  # the controller's force term: identity or s_E
 
     def g(self, r: arb) -> arb:
-        if self.env == "spring":
-            return self.k * (r - self.c)
-        if self.env == "wall":
-            return self.k * (r - self.c).min(arb(0))
-        return 0 * r
+        return self.k * (r - self.c)
 
     def st(self, r: arb) -> arb:
         g = self.g(r)
@@ -122,19 +119,11 @@ class Axis:
 
     def phi(self, r: arb) -> arb:
         """int_c^r St(s) ds in closed form (c: the axis' reference point)."""
-        kP, zd, c = self.kP, self.zd, self.c
-        pos = (self.sP.primitive(kP * (r - zd)) - self.sP.primitive(kP * (c - zd))) / kP
-        if self.env == "free":
-            return self.sF.value(-self.kF * self.fd) * (r - c) + pos
-        if self.env == "spring":
-            return pos + self._contact_part(self.k * (r - c))
-        inside = lambda z: pos_of(z) + self._contact_part(self.k * (z - c))  # noqa: E731
-        outside = lambda z: pos_of(z) + self.sF.value(-self.kF * self.fd) * (z - c)  # noqa: E731
+        return self._position_part(r) + self._contact_part(self.k * (r - self.c))
 
-        def pos_of(z):
-            return (self.sP.primitive(kP * (z - zd)) - self.sP.primitive(kP * (c - zd))) / kP
-
-        return _pieces(r, [(None, c, inside), (c, None, outside)])
+    def _position_part(self, r: arb) -> arb:
+        kP, zd = self.kP, self.zd
+        return (self.sP.primitive(kP * (r - zd)) - self.sP.primitive(kP * (self.c - zd))) / kP
 
     def _contact_part(self, y: arb) -> arb:
         """int over the contact of sigma_F(k_F (g - f_d)) + g - psi(g), with g = y (dg = k dr)."""

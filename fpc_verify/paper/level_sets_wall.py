@@ -9,7 +9,30 @@ from __future__ import annotations
 from flint import arb
 
 from fpc_verify.kernel.arb import ball
-from fpc_verify.paper.level_sets import _L, Axis, Sat, saturation, world_maps
+from fpc_verify.paper.level_sets import _L, Axis, Sat, _pieces, saturation, world_maps
+
+
+class WallAxis(Axis):
+    """An axis against a unilateral wall at c: g(r) = k min(0, r - c)."""
+
+    def g(self, r: arb) -> arb:
+        return self.k * (r - self.c).min(arb(0))
+
+    def phi(self, r: arb) -> arb:
+        c, free = self.c, self.sF.value(-self.kF * self.fd)
+        inside = lambda z: self._position_part(z) + self._contact_part(self.k * (z - c))  # noqa: E731
+        outside = lambda z: self._position_part(z) + free * (z - c)  # noqa: E731
+        return _pieces(r, [(None, c, inside), (c, None, outside)])
+
+
+class FreeAxis(Axis):
+    """An axis without contact (g = 0); c is its reference point."""
+
+    def g(self, r: arb) -> arb:
+        return 0 * r
+
+    def phi(self, r: arb) -> arb:
+        return self.sF.value(-self.kF * self.fd) * (r - self.c) + self._position_part(r)
 
 
 def wall_frame(normal) -> list[list[arb]]:
@@ -32,7 +55,7 @@ def wall_axes(sc, psi_is_sE: bool = True) -> list[Axis]:
     out = []
     for j, kind in enumerate(("free", "wall")):
         out.append(
-            Axis(
+            (FreeAxis if kind == "free" else WallAxis)(
                 kind,
                 k,
                 p[j] if kind == "wall" else zd[j],
