@@ -56,20 +56,10 @@ NOT_RECOMPUTED = (
 
 
 def jsonable(obj):
-    """Plain JSON types: tuples -> lists, numpy scalars -> float, non-finite floats -> None."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, bool) or obj is None or isinstance(obj, str | int):
-        return obj
-    if hasattr(obj, "item") and not isinstance(obj, dict):  # numpy scalar
-        obj = obj.item()
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if hasattr(obj, "to_dict"):
-        return jsonable(obj.to_dict())
-    return obj
+    """Plain JSON types: tuples -> lists, numpy scalars -> Python numbers, objects -> their
+    ``to_dict()``, non-finite floats -> None (a JSON round trip)."""
+    text = json.dumps(obj, default=lambda o: o.to_dict() if hasattr(o, "to_dict") else o.item())
+    return json.loads(text, parse_constant=lambda _: None)  # NaN, Infinity, -Infinity
 
 
 def digest(doc: dict) -> str:
