@@ -195,12 +195,9 @@ def _a2(env):
         k = min(env.K_e)
         ev = f"spring (4): K_e = diag{list(env.K_e)} N/m, all entries > 0"
         return Condition("A2", title, k, 0.0, k, k, True, PROVED, ev, "prop1")
-    K = [[round(v, 3) + 0.0 for v in r] for r in env.stiffness_matrix()]
-    ev = (
-        f"plane contact: K_e = k n n^T = {K} N/m is rank one (eigenvalues 0 and k), not "
-        "diagonal positive definite; Proposition 1 assumes the spring (4)"
-    )
-    return Condition("A2", title, 0.0, 0.0, 0.0, 0.0, False, REFUTED, ev, "prop1")
+    from fpc_verify.paper.plane import assumption_2  # only a plane needs it
+
+    return assumption_2(env, title)
 
 
 def _a3(scenario, fr):
@@ -278,10 +275,9 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
                 Condition("(17)", title, mg, 0.0, mg, mg, holds, eq.status, eq.evidence, "prop1")
             )
     else:
-        not_eval += [
-            "(17), (18), (18'), beta_F (23), beta_M (26), eps_1, eps_3, eps_4: need the "
-            "k_ej of the spring (4); the plane has none (Assumption 2 fails)"
-        ]
+        from fpc_verify.paper.plane import NOT_EVALUATED
+
+        not_eval += NOT_EVALUATED
     u_i, l_i = Qi.get("u_M"), Qi.get("lhs_41")
     ok41 = ok(
         [f"B_g{i + 1}" for i in range(scenario.robot.n)]

@@ -152,17 +152,10 @@ def force_law(env) -> callable:
 
 
 def _force_law(env) -> callable:
-    if env.kind == "spring":
-        ke = [ball(k) for k in env.K_e]
-        xe = [ball(v) for v in env.x_e]
-        return lambda x: [abs(k * (xj - e)) for k, xj, e in zip(ke, x, xe, strict=True)]
-    n = [ball(v) for v in env.normal]
-    p = [ball(v) for v in env.point]
-    k = ball(env.stiffness)
+    if env.kind != "spring":
+        from fpc_verify.paper.plane import force_law as plane  # only a plane needs it
 
-    def plane(x):
-        s = sum(((xj - pj) * nj for xj, pj, nj in zip(x, p, n, strict=True)), arb(0))
-        depth = (-s).max(arb(0))
-        return [k * depth * abs(nj) for nj in n]
-
-    return plane
+        return plane(env)
+    ke = [ball(k) for k in env.K_e]
+    xe = [ball(v) for v in env.x_e]
+    return lambda x: [abs(k * (xj - e)) for k, xj, e in zip(ke, x, xe, strict=True)]
