@@ -120,22 +120,14 @@ def saturation_conditions(gains) -> list:
             name, gsf_c, si_c, _ = _shape_report(kind, M[j], Lj)
             parts = [gsf_c] + ([si_c] if need_si else [])
             c = conjunction(f"sigma_{term}{j + 1}", parts, "SI-GSF" if need_si else "GSF")
-            claims.append(
-                Claim(
-                    c.id,
-                    c.status,
-                    f"{term}{j + 1}: {name}: " + "; ".join(f"{p.id} {p.status}" for p in parts),
-                )
-            )
+            ev = f"{term}{j + 1}: {name}: " + "; ".join(f"{p.id} {p.status}" for p in parts)
+            claims.append(replace(c, evidence=ev))
         c = conjunction(f"SAT.{term}", claims, f"s_{term} is {'an SI-GSF' if need_si else 'a GSF'}")
         bad = [x for x in claims if x.status != PROVED]
         ev = "; ".join(x.evidence for x in (bad or claims[:1]))
         title = {"F": "s_F is an SI-GSF (7)", "P": "s_P is an SI-GSF (7)", "D": "s_D is a GSF (7)"}
-        out.append(
-            claim_condition(
-                f"SAT.{term}", title[term], "prop1", Claim(c.id, c.status, f"{c.evidence} ({ev})")
-            )
-        )
+        c = replace(c, evidence=f"{c.evidence} ({ev})")
+        out.append(claim_condition(f"SAT.{term}", title[term], "prop1", c))
     return out
 
 
@@ -223,7 +215,6 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     """All conditions, the list of those not evaluated (and why), and the smallest kappa."""
     env, g = scenario.environment, scenario.gains
     conds, not_eval = [], []
-    Qi = Q_iv
     ok = lambda names: all(proved.get(k, False) for k in names)  # noqa: E731
     zero = (arb(0), arb(0))
     det = (iv.get("detJ_min"), att.get("detJ_min"))
@@ -256,7 +247,7 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     ev = "needed and sufficient for Q(eps) > 0 at small eps (certify_sdp)"
     conds.append(make("(25')", "prop1", (bd, bd), r25p, ok(CONSTANTS_OF["(25')"]), ev))
     if env.kind == "spring":
-        eps = (Qi.get("eps_M"), Q_att.get("eps_M"))
+        eps = (Q_iv.get("eps_M"), Q_att.get("eps_M"))
         ev = f"eps_M in [{_f(eps[0], 'lo')}, {_f(eps[0], 'hi')}] (sign set by eps_3, i.e. by (25))"
         conds.append(make("(18)", "prop1", eps, zero, ok(CONSTANTS_OF["(18)"]), ev))
         if sdp is not None:
@@ -278,11 +269,8 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
         from fpc_verify.paper.plane import NOT_EVALUATED
 
         not_eval += NOT_EVALUATED
-    u_i, l_i = Qi.get("u_M"), Qi.get("lhs_41")
-    ok41 = ok(
-        [f"B_g{i + 1}" for i in range(scenario.robot.n)]
-        + [f"B_J{i + 1}" for i in range(scenario.robot.n)]
-    )
+    u_i, l_i = Q_iv.get("u_M"), Q_iv.get("lhs_41")
+    ok41 = ok([f"B_{t}{i + 1}" for t in "gJ" for i in range(scenario.robot.n)])
     ev41 = (
         f"u_M = min_i (T_i - B_gi)/B_Ji in [{_f(u_i, 'lo')}, {_f(u_i, 'hi')}], "
         f"sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2) = {mid_float(Q_att['lhs_41']):.6g}; "
