@@ -254,32 +254,26 @@ def certify(
         kappa, _ = kappa_of(scenario.gains)
         Q_iv = derived(iv, G, kappa)  # a quantity is None when a constant it needs is unsound
         Q_att = derived(att, G, kappa)
-        Q_rep = Q_iv
         env = scenario.environment
         if image is None:
             image = WorkspaceImage(scenario.robot, scenario.workspace)
         if force_range is None:
             force_range = image.force_range(force_law(env))
-        eq = None
-        if env.kind == "spring":
-            stored = (given or {}).get("equilibrium")
+        eq = sdp = None
+        if env.kind == "spring":  # given: re-verified; nothing is searched for in given mode
             if given is None:
                 from fpc_verify.paper.equilibrium import locate  # the search for (17)
 
                 eq = locate(scenario, image)
-            elif stored is not None:  # re-verified; nothing is searched for in given mode
-                eq = recheck_equilibrium(scenario, image, stored)
-        sdp = None
-        if env.kind == "spring":
-            cs = sdp_constants(Q_iv, iv)
-            ca = sdp_constants(Q_att, att)
-            if cs is not None:
-                if given is None:
-                    from fpc_verify.search.single_matrix import solve  # the SDP search
+            elif given.get("equilibrium") is not None:
+                eq = recheck_equilibrium(scenario, image, given["equilibrium"])
+            cs, ca = sdp_constants(Q_iv, iv), sdp_constants(Q_att, att)
+            if cs is not None and given is None:
+                from fpc_verify.search.single_matrix import solve  # the SDP search
 
-                    sdp = solve(cs, ca)
-                else:
-                    sdp = sdp_check.recheck(cs, ca, given.get("sdp") or {})
+                sdp = solve(cs, ca)
+            elif cs is not None:
+                sdp = sdp_check.recheck(cs, ca, given.get("sdp") or {})
         conds, not_eval, kappa_min = conditions_for(
             scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, eq, force_range
         )
@@ -293,7 +287,7 @@ def certify(
         environment=env.kind,
         sound=sound,
         constants={k: (b if isinstance(b, dict) else b.to_dict()) for k, b in bounds.items()},
-        quantities={k: _enc(Q_rep[k]) for k in QUANTITY_KEYS},
+        quantities={k: _enc(Q_iv[k]) for k in QUANTITY_KEYS},
         attained={k: (None if Q_att[k] is None else mid_float(Q_att[k])) for k in QUANTITY_KEYS},
         kappa_min=kappa_min,
         sdp=None if sdp is None else sdp.to_dict(),

@@ -6,12 +6,13 @@ from __future__ import annotations
 import math
 
 
-def _deg(b: tuple[float, float]) -> str:
-    return f"[{math.degrees(b[0]):.4g}, {math.degrees(b[1]):.4g}] deg"
+def _deg(v: float) -> str:
+    return f"{math.degrees(v):.4g}"
 
 
 def workspace_text(cert) -> str:
-    return ", ".join(f"{j} in {_deg(b)}" for j, b in zip(cert.joints, cert.workspace, strict=True))
+    pairs = zip(cert.joints, cert.workspace, strict=True)
+    return ", ".join(f"{j} in [{_deg(a)}, {_deg(b)}] deg" for j, (a, b) in pairs)
 
 
 def statement(cert, scenario) -> list[str]:

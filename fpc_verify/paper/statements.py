@@ -29,10 +29,9 @@ are search output: they never decide a verdict, are not searched for again, and
 
 from __future__ import annotations
 
-import math
-
 from fpc_verify.errors import InputError
 from fpc_verify.kernel.status import CITED, ERROR, NOT_REFUTED, PROVED
+from fpc_verify.paper.statement import _deg, workspace_text
 
 CERTIFIED, NOT_CERTIFIED = "certified", "not certified"
 NOT_APPLICABLE, NOT_COVERED = "not applicable", "not covered"
@@ -78,10 +77,6 @@ def entry(sid, verdict, status, statement, reasons=(), evidence=(), assumptions=
 
 def _pair(e: dict | None):
     return None if not e else [e["lower"], e["upper"]]
-
-
-def _deg(v: float) -> str:
-    return f"{math.degrees(v):.4g}"
 
 
 # ------------------------------------------------------------------------- Proposition 1
@@ -168,10 +163,7 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
     for name, vals in (("x_star", r.x_star), ("q_star", r.q_star)):
         for j, v in enumerate(vals or ()):
             numbers[f"{name}{j + 1}"] = list(v)
-    ws = ", ".join(
-        f"{s.name} in [{_deg(a)}, {_deg(b)}] deg"
-        for s, (a, b) in zip(scenario.robot.q, scenario.workspace, strict=True)
-    )
+    ws = workspace_text(cert)
     if ok:
         x = ", ".join(f"{0.5 * (a + b):.6g}" for a, b in r.x_star)
         qs = ", ".join(_deg(0.5 * (a + b)) for a, b in r.q_star)
