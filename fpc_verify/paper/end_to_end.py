@@ -157,16 +157,11 @@ def evaluate(
             )  # fmt: skip
         checks["z*"] = PROVED
         x_star = [sum((R[k][i] * zs[k] for k in range(sc.m)), arb(0)) for i in range(sc.m)]
-        centre = [0.5 * (lo + hi) for lo, hi in W]
-        guesses = [q_guess] if q_guess is not None else [sc.q0, centre]
-        if witness is not None:
-            found = _q_star_given(sc, x_star, witness)
-        elif search:
+        found = None if witness is None else _q_star_given(sc, x_star, witness)
+        if witness is None and search:
             from fpc_verify.paper.end_to_end_search import q_star_search
 
-            found = q_star_search(sc, x_star, guesses)
-        else:
-            found = None
+            found = q_star_search(sc, x_star, q_guess)
         inside = False
         if found is not None:
             q_t, rad = found
@@ -194,7 +189,7 @@ def evaluate(
             from fpc_verify.paper.end_to_end_search import obstructions_of
 
             obstructions = obstructions_of(
-                sc, axes, R, z_pt, zs, W, q_star, guesses, V0, obstruction_starts
+                sc, axes, R, z_pt, zs, W, q_star, q_guess, V0, obstruction_starts
             )
     good = all(checks[k] == PROVED for k in checks)
     # A failed sufficient condition is no counterexample: the statement is then not proved.

@@ -22,24 +22,29 @@ def det_nonzero(robot, box) -> tuple[str, str]:
     return status, evidence
 
 
-def q_star_search(sc, x_star, guesses):
+def guesses(sc, q_guess=None) -> list:
+    """Newton's starts for q*: the caller's guess, else q(0) and the centre of W."""
+    return [q_guess] if q_guess is not None else [sc.q0, [0.5 * (a + b) for a, b in sc.workspace]]
+
+
+def q_star_search(sc, x_star, q_guess=None):
     """A Krawczyk box (q~, r) of a preimage of x* from the first guess that converges, or None."""
     from fpc_verify.paper.local_stability import locate_q_star  # Newton, then Krawczyk
 
-    for guess in guesses:
+    for guess in guesses(sc, q_guess):
         found = locate_q_star(sc, x_star, guess)
         if found is not None:
             return found
     return None
 
 
-def obstructions_of(sc, axes, R, z_pt, zs, W, q_star, guesses, V0, starts) -> tuple[dict, ...]:
+def obstructions_of(sc, axes, R, z_pt, zs, W, q_star, q_guess, V0, starts) -> tuple[dict, ...]:
     """Critical points of U(z(q)) in W other than q*, with storage below V(0) (a search)."""
     from fpc_verify.paper.equilibrium import _FloatKinematics
     from fpc_verify.search.obstructions import critical_points
 
     Rf = [[float(v.mid()) for v in row] for row in R]
-    qs = [0.5 * (a + b_) for a, b_ in q_star] if q_star else list(guesses[0])
+    qs = [0.5 * (a + b_) for a, b_ in q_star] if q_star else list(guesses(sc, q_guess)[0])
     # a grid of starts: 6 x 6 for two joints, 3^3 for three, 2^n beyond
     starts = min(starts, max(2, round(32 ** (1 / len(W)))))
     obs = critical_points(
