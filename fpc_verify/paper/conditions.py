@@ -229,19 +229,15 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     fm_i, fm_a = iv.get("f_m"), att.get("f_m")
     bd = Q_att["beta_d"]
     r25_i = None if fm_i is None else kappa / fm_i
-    hint_b = [a * mid_float(fm_a) / mid_float(kappa) for a in g.A]
     ev25 = (
         f"beta_d = min a_j/b_j = {mid_float(bd):.6g}, kappa / f_m with f_m in "
         f"[{_f(fm_i, 'lo')}, {mid_float(fm_a):.6g}]"
     )
     c25 = make("(25)", "prop1", (bd, bd), (r25_i, kappa / fm_a), ok(CONSTANTS_OF["(25)"]), ev25)
-    if not c25.holds:
-        ev25 += (
-            f"; it would hold with b_j < a_j f_m / kappa ~ "
-            f"{[round(h, 4) for h in hint_b]} or k_Dj < beta_d f_m ~ "
-            f"{mid_float(bd) * mid_float(fm_a):.4g}"
-        )
-        c25 = replace(c25, evidence=ev25)
+    if not c25.holds:  # the wording of a failure (lazily: a certificate that holds skips it)
+        from fpc_verify.paper.statement_failed import hint_25
+
+        c25 = hint_25(c25, g.A, mid_float(bd), mid_float(fm_a), mid_float(kappa))
     conds.append(c25)
     r25p = (None if fm_i is None else kappa / (4 * fm_i), kappa / (4 * fm_a))
     ev = "needed and sufficient for Q(eps) > 0 at small eps (certify_sdp)"
@@ -278,11 +274,9 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     )
     c41 = make("(41)", "sec4", (u_i, Q_att.get("u_M")), (l_i, Q_att["lhs_41"]), ok41, ev41)
     if not c41.holds and Q_att.get("u_M") is not None:
-        scale = mid_float(Q_att["u_M"]) / mid_float(Q_att["lhs_41"])
-        c41 = replace(
-            c41,
-            evidence=f"{ev41}; it would hold with every M scaled by c < u_M / lhs ~ {scale:.4g}",
-        )
+        from fpc_verify.paper.statement_failed import hint_41
+
+        c41 = hint_41(c41, mid_float(Q_att["u_M"]), mid_float(Q_att["lhs_41"]))
     conds.append(c41)
     a4 = replace(
         c41,

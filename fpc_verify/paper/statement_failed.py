@@ -1,9 +1,12 @@
 """The statement's sentences for a Proposition 1 or (41) that is not certified.
 
-Imported by :func:`fpc_verify.paper.statement.statement` only for such a certificate.
+Imported by :func:`fpc_verify.paper.statement.statement` only for such a certificate, and by
+:func:`fpc_verify.paper.conditions.conditions_for` for the hints of a failed (25) or (41).
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 
 def _numbers(c) -> str:
@@ -90,3 +93,20 @@ def sec4_failed(by: dict, s: str) -> str:
         f"Section 4, (41): {s.upper()} on W: the sufficient torque bound (41) is "
         f"not proved{num}, so unsaturated torques are not guaranteed by it."
     )
+
+
+def hint_25(c25, A, beta_d: float, f_m: float, kappa: float):
+    """(25) that fails, with the b_j or k_Dj that would make it hold (attained ends)."""
+    hint_b = [a * f_m / kappa for a in A]
+    ev = (
+        f"; it would hold with b_j < a_j f_m / kappa ~ "
+        f"{[round(h, 4) for h in hint_b]} or k_Dj < beta_d f_m ~ "
+        f"{beta_d * f_m:.4g}"
+    )
+    return replace(c25, evidence=c25.evidence + ev)
+
+
+def hint_41(c41, u_M: float, lhs: float):
+    """(41) that fails, with the factor every M would need (attained ends)."""
+    ev = f"; it would hold with every M scaled by c < u_M / lhs ~ {u_M / lhs:.4g}"
+    return replace(c41, evidence=c41.evidence + ev)

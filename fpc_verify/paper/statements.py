@@ -174,12 +174,10 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
         )
         verdict, status, reasons = CERTIFIED, CITED, []
         evidence = [*r.evidence, f"cited: {r.cites}"]
-    else:
-        text = f"Proposition {sid} does NOT certify these gains end to end from q(0)"
-        from fpc_verify.paper.statements_reasons import failure_reasons  # only when it fails
+    else:  # the wording of a failure (lazily: only a statement that fails needs it)
+        from fpc_verify.paper.statements_reasons import failed
 
-        verdict, status, reasons = NOT_CERTIFIED, NOT_REFUTED, pre + failure_reasons(r)
-        evidence = list(r.evidence)
+        text, verdict, status, reasons, evidence = failed(sid, r, pre)
     ent = entry(sid, verdict, status, text, reasons, evidence, ASSUMPTIONS[sid], numbers)
     ent["checks"] = dict(r.checks)
     ent["level"] = r.level
@@ -211,12 +209,9 @@ def evaluate_statements(scenario, cert, given: list | None = None) -> list[dict]
             msg = f"{type(exc).__name__}: {exc}"[:300]
             out.append(entry(sid, NOT_CERTIFIED, ERROR, TITLES[sid], [f"evaluation failed: {msg}"]))
     else:  # world-frame gains on a plane (lazily: only such certificates need it)
-        from fpc_verify.paper.statements_world import local_entry, not_covered_entry
+        from fpc_verify.paper.statements_world import world_entries
 
-        out.append(not_covered_entry(scenario))
-        loc = local_entry(scenario, cert, gv("local"))
-        if loc is not None:
-            out.append(loc)
+        out += world_entries(scenario, cert, gv("local"))
     return out
 
 

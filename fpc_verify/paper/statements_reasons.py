@@ -6,8 +6,14 @@ so a recheck of a certified statement does not load it.
 
 from __future__ import annotations
 
-from fpc_verify.kernel.status import PROVED
-from fpc_verify.paper.statements import SEARCH_PREFIX, _deg
+from fpc_verify.kernel.status import NOT_REFUTED, PROVED
+from fpc_verify.paper.statements import NOT_CERTIFIED, SEARCH_PREFIX, _deg
+
+
+def failed(sid: str, r, pre: list[str]) -> tuple:
+    """(text, verdict, status, reasons, evidence) of an end-to-end entry that does not certify."""
+    text = f"Proposition {sid} does NOT certify these gains end to end from q(0)"
+    return text, NOT_CERTIFIED, NOT_REFUTED, pre + failure_reasons(r), list(r.evidence)
 
 
 def failure_reasons(r) -> list[str]:

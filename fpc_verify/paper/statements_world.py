@@ -10,6 +10,13 @@ from fpc_verify.kernel.status import CITED, ERROR, NOT_REFUTED
 from fpc_verify.paper.statements import CERTIFIED, NOT_CERTIFIED, NOT_COVERED, TITLES, entry
 
 
+def world_entries(scenario, cert, given: dict | None = None) -> list[dict]:
+    """The ``1''`` entry (not covered, with the curl of S) and, when available, ``local``."""
+    out = [not_covered_entry(scenario)]
+    loc = local_entry(scenario, cert, given)
+    return out + ([] if loc is None else [loc])
+
+
 def curl_at_equilibrium(scenario):
     """The asymmetric part of DS at the linear-zone contact equilibrium of the world-frame loop.
 
