@@ -143,8 +143,7 @@ def constant_balls(bounds: dict) -> tuple[dict[str, arb | None], dict[str, arb],
             sound, other = d.get("upper"), d.get("lower")
         a = other if other is not None else sampled
         att[name] = arb(a)
-        ok = d.get("status") == PROVED and sound is not None
-        proved[name] = ok
+        proved[name] = d.get("status") == PROVED and sound is not None
         iv[name] = interval(min(sound, a), max(sound, a)) if sound is not None else None
     return iv, att, proved
 

@@ -58,10 +58,6 @@ class EndToEnd:
     checks: dict = field(default_factory=dict)
 
 
-def _enc(a: arb) -> tuple[float, float]:
-    return (float(lo_float(a)), float(hi_float(a)))
-
-
 def check_41(gains, m: int, u_M) -> tuple[str, str, float, float | None]:
     """(41) in ball arithmetic: sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2) < u_M.
 
@@ -201,7 +197,7 @@ def evaluate(
         V0_upper=V0,
         level=level,
         q_star=q_star,
-        x_star=tuple(_enc(x) for x in x_star),
+        x_star=tuple((lo_float(x), hi_float(x)) for x in x_star),
         lhs_41=lhs_41,
         u_M_lower=u_lo,
         witness=wit,

@@ -60,9 +60,7 @@ class BoxKinematics:
         direct = self.x(B)
         out = []
         for j in range(self.m):
-            mv = xc[j]
-            for i in range(self.n):
-                mv = mv + JB[j][i] * (B[i] - arb(c[i]))
+            mv = sum((JB[j][i] * (B[i] - arb(c[i])) for i in range(self.n)), xc[j])
             lo_j = max(lo_float(mv), lo_float(direct[j]))
             hi_j = min(hi_float(mv), hi_float(direct[j]))
             out.append(interval(lo_j, hi_j))
