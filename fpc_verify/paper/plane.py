@@ -1,8 +1,9 @@
 """What only a plane contact (``environment.kind = "plane"``) needs of the certificate.
 
 Assumption 2 refuted (K_e = k n n^T is rank one), the conditions a plane leaves unevaluated,
-and the plane's force law over x balls. Imported lazily by :mod:`fpc_verify.paper.conditions`
-and :mod:`fpc_verify.paper.env_range`, so a spring certificate's recheck does not load it.
+the plane's force law over x balls, and its wording in the statement. Imported lazily by
+:mod:`fpc_verify.paper.conditions`, :mod:`fpc_verify.paper.env_range` and
+:mod:`fpc_verify.paper.statement`, so a spring certificate's recheck does not load it.
 """
 
 from __future__ import annotations
@@ -13,10 +14,23 @@ from fpc_verify.kernel.arb import ball
 from fpc_verify.kernel.status import REFUTED
 from fpc_verify.paper.conditions import Condition
 
+#: The statement's sentence on (41) for a plane (:func:`fpc_verify.paper.statement.statement`).
+SEC4_TEXT = (
+    "(41) holds for the plane independently of Proposition 1: the torque bound "
+    "does not need Assumption 2."
+)
 NOT_EVALUATED = [
     "(17), (18), (18'), beta_F (23), beta_M (26), eps_1, eps_3, eps_4: need the "
     "k_ej of the spring (4); the plane has none (Assumption 2 fails)"
 ]
+
+
+def environment_text(env) -> str:
+    """The plane contact in the statement's words."""
+    return (
+        f"a plane contact (normal {[round(v, 4) for v in env.normal]}, stiffness "
+        f"{env.stiffness:g} N/m)"
+    )
 
 
 def assumption_2(env, title: str) -> Condition:

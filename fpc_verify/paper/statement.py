@@ -20,12 +20,12 @@ def statement(cert, scenario) -> list[str]:
     by = {c.id: c for c in cert.conditions}
     ws = workspace_text(cert)
     env = scenario.environment
-    envtxt = (
-        f"the spring (4) with K_e = diag{list(env.K_e)} N/m, x_e = {list(env.x_e)} m"
-        if env.kind == "spring"
-        else f"a plane contact (normal {[round(v, 4) for v in env.normal]}, stiffness "
-        f"{env.stiffness:g} N/m)"
-    )
+    if env.kind == "spring":
+        envtxt = f"the spring (4) with K_e = diag{list(env.K_e)} N/m, x_e = {list(env.x_e)} m"
+    else:  # only a plane needs its wording
+        from fpc_verify.paper.plane import SEC4_TEXT, environment_text
+
+        envtxt = environment_text(env)
     out = []
     route = None
     if by.get("(25)") and by["(25)"].holds and by.get("(18)") and by["(18)"].holds:
@@ -65,8 +65,5 @@ def statement(cert, scenario) -> list[str]:
         "certificate, not an estimate of the region of attraction)."
     )
     if env.kind == "plane" and s == "certified":
-        out.append(
-            "(41) holds for the plane independently of Proposition 1: the torque bound "
-            "does not need Assumption 2."
-        )
+        out.append(SEC4_TEXT)
     return out
