@@ -56,20 +56,10 @@ NOT_RECOMPUTED = (
 
 
 def jsonable(obj):
-    """Plain JSON types: tuples -> lists, numpy scalars -> float, non-finite floats -> None."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, bool) or obj is None or isinstance(obj, str | int):
-        return obj
-    if hasattr(obj, "item") and not isinstance(obj, dict):  # numpy scalar
-        obj = obj.item()
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if hasattr(obj, "to_dict"):
-        return jsonable(obj.to_dict())
-    return obj
+    """Plain JSON types: tuples -> lists, numpy scalars -> Python numbers, objects -> their
+    ``to_dict()``, non-finite floats -> None (a JSON round trip)."""
+    text = json.dumps(obj, default=lambda o: o.to_dict() if hasattr(o, "to_dict") else o.item())
+    return json.loads(text, parse_constant=lambda _: None)  # NaN, Infinity, -Infinity
 
 
 def digest(doc: dict) -> str:
@@ -103,7 +93,7 @@ class RecheckReport:
     failures: list[str]
 
     def to_dict(self) -> dict:
-        return {"ok": self.ok, "checks": self.checks, "failures": self.failures}
+        return asdict(self)
 
 
 def diff(stored, fresh, path: str = "") -> list[str]:
@@ -126,11 +116,8 @@ def diff(stored, fresh, path: str = "") -> list[str]:
             key = a.get("id") if isinstance(a, dict) and "id" in a else i
             out += diff(a, b, f"{path}[{key}]")
         return out
-    if type(stored) is not type(fresh) and not (
-        isinstance(stored, int | float) and isinstance(fresh, int | float)
-    ):
-        return [f"{path}: stored {stored!r}, recomputed {fresh!r}"]
-    if stored != fresh:
+    numbers = isinstance(stored, int | float) and isinstance(fresh, int | float)
+    if stored != fresh or (type(stored) is not type(fresh) and not numbers):
         return [f"{path}: stored {stored!r}, recomputed {fresh!r}"]
     return out
 
@@ -250,8 +237,6 @@ def recheck(path: str | Path) -> RecheckReport:
         b = stored[name]
         try:
             ok, msg = recheck_bound(scenario.robot, b, box, key=name)
-        except InputError:
-            raise
         except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as exc:
             ok, msg = False, f"malformed bound: {exc}"
         (checks if ok else fails).append(f"constants.{name}: {msg}")

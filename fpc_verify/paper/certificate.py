@@ -20,7 +20,10 @@ these formulas are listed in :mod:`fpc_verify.certify`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from copy import copy
+from dataclasses import dataclass, field, fields
+from functools import reduce
+from types import SimpleNamespace
 
 from flint import arb, ctx
 
@@ -57,10 +60,20 @@ QUANTITY_KEYS = (
 )
 
 
+#: Keys of :meth:`Certificate.to_dict` that differ from the field names (the file format's).
+_KEY = {"prop1": "proposition_1", "sec4": "section_4", "robot_source": "robot"}
+
+
 @dataclass
 class Certificate:
-    """Everything the verdict rests on. Views (text, JSON) are built from :meth:`to_dict`."""
+    """Everything the verdict rests on. Views (text, JSON) are built from :meth:`to_dict`,
+    whose keys follow the fields' order (the saved file's order)."""
 
+    verdict: str
+    prop1: str
+    sec4: str
+    reasons: list[str]
+    statement: list[str]
     scenario: str
     source: str
     robot_source: str
@@ -77,11 +90,6 @@ class Certificate:
     force_range: dict | None
     conditions: list[Condition]
     not_evaluated: list[str]
-    prop1: str
-    sec4: str
-    verdict: str
-    reasons: list[str]
-    statement: list[str]
     corrections: list[str]
     repairs: list[dict] = field(default_factory=list)
     #: issue 11: Proposition 1, 1', 1'', local side by side (fpc_verify.paper.statements);
@@ -92,8 +100,15 @@ class Certificate:
         return next((c for c in self.conditions if c.id == cid), None)
 
     def to_dict(self) -> dict:
-        eps = {k: self.quantities.get(k) for k in EPS_KEYS}
-        sdp = self.sdp or {}
+        d = {_KEY.get(f.name, f.name): copy(getattr(self, f.name)) for f in fields(self)}
+        d["workspace"] = dict(zip(d.pop("joints"), map(list, self.workspace), strict=True))
+        keep = ("sampled", "lower", "upper", "status", "witness")
+        d["constants"] = {
+            k: {**{f: v.get(f) for f in keep}, **v} for k, v in d["constants"].items()
+        }
+        d["conditions"] = [c.to_dict() for c in self.conditions]
+        q, sdp = self.quantities, self.sdp or {}
+        eps = {k: q.get(k) for k in EPS_KEYS}
         eps["eps_M_sdp"] = (
             None
             if sdp.get("eps_M_sdp") is None
@@ -104,37 +119,9 @@ class Certificate:
                 "alpha": sdp.get("alpha"),
             }
         )
-        keep = ("sampled", "lower", "upper", "status", "witness")
-        return {
-            "verdict": self.verdict,
-            "proposition_1": self.prop1,
-            "section_4": self.sec4,
-            "reasons": list(self.reasons),
-            "statement": list(self.statement),
-            "scenario": self.scenario,
-            "source": self.source,
-            "robot": self.robot_source,
-            "workspace": {j: list(b) for j, b in zip(self.joints, self.workspace, strict=True)},
-            "environment": self.environment,
-            "sound": self.sound,
-            "constants": {
-                k: {**{f: v.get(f) for f in keep}, **v} for k, v in self.constants.items()
-            },
-            "quantities": dict(self.quantities),
-            "attained": dict(self.attained),
-            "kappa_min": self.kappa_min,
-            "eps": eps,
-            "u_M": self.quantities.get("u_M"),
-            "lhs_41": self.quantities.get("lhs_41"),
-            "sdp": self.sdp,
-            "equilibrium": self.equilibrium,
-            "force_range": self.force_range,
-            "conditions": [c.to_dict() for c in self.conditions],
-            "not_evaluated": list(self.not_evaluated),
-            "corrections": list(self.corrections),
-            "repairs": list(self.repairs),
-            "statements": None if self.statements is None else list(self.statements),
-        }
+        views = {"eps": eps, "u_M": q.get("u_M"), "lhs_41": q.get("lhs_41")}
+        items, at = list(d.items()), list(d).index("sdp")  # the views precede the searches
+        return dict([*items[:at], *views.items(), *items[at:]])
 
 
 # ----------------------------------------------------------------------------- constants
@@ -156,70 +143,31 @@ def constant_balls(bounds: dict) -> tuple[dict[str, arb | None], dict[str, arb],
             sound, other = d.get("upper"), d.get("lower")
         a = other if other is not None else sampled
         att[name] = arb(a)
-        ok = d.get("status") == PROVED and sound is not None
-        proved[name] = ok
+        proved[name] = d.get("status") == PROVED and sound is not None
         iv[name] = interval(min(sound, a), max(sound, a)) if sound is not None else None
     return iv, att, proved
 
 
-@dataclass(frozen=True)
-class GainBalls:
+def gain_balls(scenario) -> SimpleNamespace:
     """The gains (and T, K_e) as balls; sigma'_M of each term exact."""
-
-    m: int
-    n: int
-    K_P: list
-    K_F: list
-    K_D: list
-    A: list
-    B: list
-    M_P: list
-    M_F: list
-    M_D: list
-    M_E: list
-    T: list
-    k_e: list | None
-    sp_F: list
-    sp_P: list
-
-
-def gain_balls(scenario) -> GainBalls:
     g, env = scenario.gains, scenario.environment
-    bl = lambda v: [ball(x) for x in v]  # noqa: E731
-    spm = lambda s: [rational_ball(f.sigma_prime_M) for f in s]  # noqa: E731
-    vals = [bl(getattr(g, k)) for k in ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E")]
-    return GainBalls(
-        scenario.m,
-        scenario.robot.n,
-        *vals,
-        [rational_ball(t) for t in scenario.robot.T],
-        bl(env.K_e) if env.kind == "spring" else None,
-        spm(saturations(g, "F")),
-        spm(saturations(g, "P")),
-    )
+    names = ("K_P", "K_F", "K_D", "A", "B", "M_P", "M_F", "M_D", "M_E")
+    G = SimpleNamespace(m=scenario.m, n=scenario.robot.n)
+    for k in names:
+        setattr(G, k, [ball(x) for x in getattr(g, k)])
+    G.T = [rational_ball(t) for t in scenario.robot.T]
+    G.k_e = [ball(x) for x in env.K_e] if env.kind == "spring" else None
+    G.sp_F, G.sp_P = ([rational_ball(f.sigma_prime_M) for f in saturations(g, t)] for t in "FP")
+    return G
 
 
-def _max(xs):
-    out = xs[0]
-    for x in xs[1:]:
-        out = out.max(x)
-    return out
-
-
-def _min(xs):
-    out = xs[0]
-    for x in xs[1:]:
-        out = out.min(x)
-    return out
-
-
-def derived(C: dict, G: GainBalls, kappa: arb) -> dict[str, arb | None]:
+def derived(C: dict, G: SimpleNamespace, kappa: arb) -> dict[str, arb | None]:
     """(23)-(26), (18)-(22), (41) from constants ``C`` (balls; None if unknown) and gains ``G``."""
     m, n = G.m, G.n
     out: dict[str, arb | None] = {k: None for k in QUANTITY_KEYS}
     out["kappa"] = kappa
-    out["beta_P"] = _max([G.sp_P[j] * G.K_P[j] for j in range(m)])
-    out["beta_d"] = _min([G.A[j] / G.B[j] for j in range(m)])
+    out["beta_P"] = reduce(arb.max, [G.sp_P[j] * G.K_P[j] for j in range(m)])
+    out["beta_d"] = reduce(arb.min, [G.A[j] / G.B[j] for j in range(m)])
     out["B_FP"] = (
         sum((x * x for x in G.M_F), arb(0)).sqrt() + sum((x * x for x in G.M_P), arb(0)).sqrt()
     )
@@ -230,12 +178,12 @@ def derived(C: dict, G: GainBalls, kappa: arb) -> dict[str, arb | None]:
     BJ = [C.get(f"B_J{i + 1}") for i in range(n)]
     if all(x is not None for x in Bg + BJ):
         terms = [(G.T[i] - Bg[i]) / BJ[i] for i in range(n) if not BJ[i] <= 0]
-        out["u_M"] = _min(terms) if terms else None
+        out["u_M"] = reduce(arb.min, terms) if terms else None
     bd, fm = out["beta_d"], C.get("f_m")
     out["eps_2"] = bd / kappa
     if G.k_e is None:
         return out
-    out["beta_F"] = _max([G.sp_F[j] * G.K_F[j] * G.k_e[j] for j in range(m)])
+    out["beta_F"] = reduce(arb.max, [G.sp_F[j] * G.K_F[j] * G.k_e[j] for j in range(m)])
     bF, bP = out["beta_F"], out["beta_P"]
     mu_m, mu_M, kc34, fM = C.get("mu_m"), C.get("mu_M"), C.get("k_c34"), C.get("f_M")
     if None in (mu_m, mu_M, kc34, fM, fm):
@@ -245,7 +193,7 @@ def derived(C: dict, G: GainBalls, kappa: arb) -> dict[str, arb | None]:
     out["eps_1"] = (mu_m / (mu_M * mu_M * (bF + bP))).sqrt()
     out["eps_3"] = (bd * fm - kappa) / (bd * bM)
     out["eps_4"] = fm / (bM + fM * fM)
-    out["eps_M"] = _min([out[k] for k in ("eps_1", "eps_2", "eps_3", "eps_4")])
+    out["eps_M"] = reduce(arb.min, [out[k] for k in ("eps_1", "eps_2", "eps_3", "eps_4")])
     return out
 
 
@@ -255,17 +203,8 @@ def _enc(a: arb | None) -> dict | None:
 
 def sdp_constants(Q: dict, C_sound: dict) -> dict | None:
     """The worst-case ends (points) the single-matrix bounds need, or None if one is unknown."""
-    need = {
-        "kappa": Q["kappa"],
-        "beta_d": Q["beta_d"],
-        "beta_F": Q["beta_F"],
-        "beta_P": Q["beta_P"],
-        "beta_M": Q["beta_M"],
-        "f_m": C_sound.get("f_m"),
-        "f_M": C_sound.get("f_M"),
-        "mu_m": C_sound.get("mu_m"),
-        "mu_M": C_sound.get("mu_M"),
-    }
+    need = {k: Q[k] for k in ("kappa", "beta_d", "beta_F", "beta_P", "beta_M")}
+    need |= {k: C_sound.get(k) for k in ("f_m", "f_M", "mu_m", "mu_M")}
     if any(v is None for v in need.values()):
         return None
     lower = ("beta_d", "f_m", "mu_m")
@@ -314,32 +253,26 @@ def certify(
         kappa, _ = kappa_of(scenario.gains)
         Q_iv = derived(iv, G, kappa)  # a quantity is None when a constant it needs is unsound
         Q_att = derived(att, G, kappa)
-        Q_rep = Q_iv
         env = scenario.environment
         if image is None:
             image = WorkspaceImage(scenario.robot, scenario.workspace)
         if force_range is None:
             force_range = image.force_range(force_law(env))
-        eq = None
-        if env.kind == "spring":
-            stored = (given or {}).get("equilibrium")
+        eq = sdp = None
+        if env.kind == "spring":  # given: re-verified; nothing is searched for in given mode
             if given is None:
                 from fpc_verify.paper.equilibrium import locate  # the search for (17)
 
                 eq = locate(scenario, image)
-            elif stored is not None:  # re-verified; nothing is searched for in given mode
-                eq = recheck_equilibrium(scenario, image, stored)
-        sdp = None
-        if env.kind == "spring":
-            cs = sdp_constants(Q_iv, iv)
-            ca = sdp_constants(Q_att, att)
-            if cs is not None:
-                if given is None:
-                    from fpc_verify.search.single_matrix import solve  # the SDP search
+            elif given.get("equilibrium") is not None:
+                eq = recheck_equilibrium(scenario, image, given["equilibrium"])
+            cs, ca = sdp_constants(Q_iv, iv), sdp_constants(Q_att, att)
+            if cs is not None and given is None:
+                from fpc_verify.search.single_matrix import solve  # the SDP search
 
-                    sdp = solve(cs, ca)
-                else:
-                    sdp = sdp_check.recheck(cs, ca, given.get("sdp") or {})
+                sdp = solve(cs, ca)
+            elif cs is not None:
+                sdp = sdp_check.recheck(cs, ca, given.get("sdp") or {})
         conds, not_eval, kappa_min = conditions_for(
             scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, eq, force_range
         )
@@ -353,7 +286,7 @@ def certify(
         environment=env.kind,
         sound=sound,
         constants={k: (b if isinstance(b, dict) else b.to_dict()) for k, b in bounds.items()},
-        quantities={k: _enc(Q_rep[k]) for k in QUANTITY_KEYS},
+        quantities={k: _enc(Q_iv[k]) for k in QUANTITY_KEYS},
         attained={k: (None if Q_att[k] is None else mid_float(Q_att[k])) for k in QUANTITY_KEYS},
         kappa_min=kappa_min,
         sdp=None if sdp is None else sdp.to_dict(),
@@ -393,17 +326,10 @@ def verdicts(conds: list[Condition], env_kind: str, sound: bool) -> tuple[str, s
         reasons += [f"{cid} fails: {by[cid].evidence}" for cid in na]
     else:
         missing = [cid for cid in PROP1_NEEDS if not proved(cid)]
-        if not (paper_route or sdp_route):
-            missing.append("(25)/(18) or (25')/(18')")
+        if not (paper_route or sdp_route):  # the reasons: whichever of (25), (25') fails
+            missing += [k for k in ("(25)", "(25')") if not proved(k)] or ["(18) and (18')"]
         prop1 = CERTIFIED if not missing else NOT_CERTIFIED
-        for cid in missing:
-            c = by.get(cid)
-            if c is not None:
-                reasons.append(f"{cid} {c.status}: {c.evidence}")
-            elif cid.startswith("(25)/"):
-                for k in ("(25)", "(25')"):
-                    if k in by and not proved(k):
-                        reasons.append(f"{k} {by[k].status}: {by[k].evidence}")
+        reasons += [f"{cid} {by[cid].status}: {by[cid].evidence}" for cid in missing if cid in by]
     sec4_ok = all(proved(c) for c in ("W", "A1", "(41)"))
     sec4 = CERTIFIED if sec4_ok else (NOT_APPLICABLE if "A1" in na else NOT_CERTIFIED)
     if not sec4_ok and "(41)" in by and not proved("(41)"):
@@ -413,10 +339,4 @@ def verdicts(conds: list[Condition], env_kind: str, sound: bool) -> tuple[str, s
     verdict = NOT_APPLICABLE if prop1 == NOT_APPLICABLE else prop1
     if verdict == CERTIFIED and sec4 != CERTIFIED:
         verdict = NOT_CERTIFIED
-    # keep order, drop duplicates
-    seen, uniq = set(), []
-    for r in reasons:
-        if r not in seen:
-            seen.add(r)
-            uniq.append(r)
-    return prop1, sec4, verdict, uniq
+    return prop1, sec4, verdict, list(dict.fromkeys(reasons))  # in order, without duplicates

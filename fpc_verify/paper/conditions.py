@@ -120,22 +120,14 @@ def saturation_conditions(gains) -> list:
             name, gsf_c, si_c, _ = _shape_report(kind, M[j], Lj)
             parts = [gsf_c] + ([si_c] if need_si else [])
             c = conjunction(f"sigma_{term}{j + 1}", parts, "SI-GSF" if need_si else "GSF")
-            claims.append(
-                Claim(
-                    c.id,
-                    c.status,
-                    f"{term}{j + 1}: {name}: " + "; ".join(f"{p.id} {p.status}" for p in parts),
-                )
-            )
+            ev = f"{term}{j + 1}: {name}: " + "; ".join(f"{p.id} {p.status}" for p in parts)
+            claims.append(replace(c, evidence=ev))
         c = conjunction(f"SAT.{term}", claims, f"s_{term} is {'an SI-GSF' if need_si else 'a GSF'}")
         bad = [x for x in claims if x.status != PROVED]
         ev = "; ".join(x.evidence for x in (bad or claims[:1]))
         title = {"F": "s_F is an SI-GSF (7)", "P": "s_P is an SI-GSF (7)", "D": "s_D is a GSF (7)"}
-        out.append(
-            claim_condition(
-                f"SAT.{term}", title[term], "prop1", Claim(c.id, c.status, f"{c.evidence} ({ev})")
-            )
-        )
+        c = replace(c, evidence=f"{c.evidence} ({ev})")
+        out.append(claim_condition(f"SAT.{term}", title[term], "prop1", c))
     return out
 
 
@@ -172,23 +164,18 @@ def kappa_condition(gains, kappa: float) -> tuple:
 def _a1(scenario, iv, att, proved):
     n = scenario.robot.n
     T = [ball(float(t)) for t in scenario.robot.T]
-    rows, best = [], None
+    rows = []
     for i in range(n):
         k = f"B_g{i + 1}"
-        c = make("A1", "both", (T[i], T[i]), (iv.get(k), att.get(k)), proved.get(k, False), "")
-        rows.append((i, c))
-        if best is None or (c.margin_upper or math.inf) < (best[1].margin_upper or math.inf):
-            best = (i, c)
-    i, c = best
-    status = (
-        REFUTED
-        if any(r.status == REFUTED for _, r in rows)
-        else PROVED
-        if all(r.status == PROVED for _, r in rows)
-        else NOT_REFUTED
-    )
+        rows.append(
+            make("A1", "both", (T[i], T[i]), (iv.get(k), att.get(k)), proved.get(k, False), "")
+        )
+    c = min(rows, key=lambda r: r.margin_upper or math.inf)  # the first of the tightest
+    st = {r.status for r in rows}
+    status = REFUTED if REFUTED in st else (PROVED if st == {PROVED} else NOT_REFUTED)
     detail = ", ".join(
-        f"T_{k + 1} = {float(scenario.robot.T[k]):g} vs B_g{k + 1} <= {r.rhs:.6g}" for k, r in rows
+        f"T_{k + 1} = {float(scenario.robot.T[k]):g} vs B_g{k + 1} <= {r.rhs:.6g}"
+        for k, r in enumerate(rows)
     )
     title = "Assumption 1: T_i > B_gi"
     return replace(c, title=title, holds=status == PROVED, status=status, evidence=detail)
@@ -200,12 +187,9 @@ def _a2(env):
         k = min(env.K_e)
         ev = f"spring (4): K_e = diag{list(env.K_e)} N/m, all entries > 0"
         return Condition("A2", title, k, 0.0, k, k, True, PROVED, ev, "prop1")
-    K = [[round(v, 3) + 0.0 for v in r] for r in env.stiffness_matrix()]
-    ev = (
-        f"plane contact: K_e = k n n^T = {K} N/m is rank one (eigenvalues 0 and k), not "
-        "diagonal positive definite; Proposition 1 assumes the spring (4)"
-    )
-    return Condition("A2", title, 0.0, 0.0, 0.0, 0.0, False, REFUTED, ev, "prop1")
+    from fpc_verify.paper.plane import assumption_2  # only a plane needs it
+
+    return assumption_2(env, title)
 
 
 def _a3(scenario, fr):
@@ -231,7 +215,6 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     """All conditions, the list of those not evaluated (and why), and the smallest kappa."""
     env, g = scenario.environment, scenario.gains
     conds, not_eval = [], []
-    Qi = Q_iv
     ok = lambda names: all(proved.get(k, False) for k in names)  # noqa: E731
     zero = (arb(0), arb(0))
     det = (iv.get("detJ_min"), att.get("detJ_min"))
@@ -246,25 +229,21 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     fm_i, fm_a = iv.get("f_m"), att.get("f_m")
     bd = Q_att["beta_d"]
     r25_i = None if fm_i is None else kappa / fm_i
-    hint_b = [a * mid_float(fm_a) / mid_float(kappa) for a in g.A]
     ev25 = (
         f"beta_d = min a_j/b_j = {mid_float(bd):.6g}, kappa / f_m with f_m in "
         f"[{_f(fm_i, 'lo')}, {mid_float(fm_a):.6g}]"
     )
     c25 = make("(25)", "prop1", (bd, bd), (r25_i, kappa / fm_a), ok(CONSTANTS_OF["(25)"]), ev25)
-    if not c25.holds:
-        ev25 += (
-            f"; it would hold with b_j < a_j f_m / kappa ~ "
-            f"{[round(h, 4) for h in hint_b]} or k_Dj < beta_d f_m ~ "
-            f"{mid_float(bd) * mid_float(fm_a):.4g}"
-        )
-        c25 = replace(c25, evidence=ev25)
+    if not c25.holds:  # the wording of a failure (lazily: a certificate that holds skips it)
+        from fpc_verify.paper.statement_failed import hint_25
+
+        c25 = hint_25(c25, g.A, mid_float(bd), mid_float(fm_a), mid_float(kappa))
     conds.append(c25)
     r25p = (None if fm_i is None else kappa / (4 * fm_i), kappa / (4 * fm_a))
     ev = "needed and sufficient for Q(eps) > 0 at small eps (certify_sdp)"
     conds.append(make("(25')", "prop1", (bd, bd), r25p, ok(CONSTANTS_OF["(25')"]), ev))
     if env.kind == "spring":
-        eps = (Qi.get("eps_M"), Q_att.get("eps_M"))
+        eps = (Q_iv.get("eps_M"), Q_att.get("eps_M"))
         ev = f"eps_M in [{_f(eps[0], 'lo')}, {_f(eps[0], 'hi')}] (sign set by eps_3, i.e. by (25))"
         conds.append(make("(18)", "prop1", eps, zero, ok(CONSTANTS_OF["(18)"]), ev))
         if sdp is not None:
@@ -283,15 +262,11 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
                 Condition("(17)", title, mg, 0.0, mg, mg, holds, eq.status, eq.evidence, "prop1")
             )
     else:
-        not_eval += [
-            "(17), (18), (18'), beta_F (23), beta_M (26), eps_1, eps_3, eps_4: need the "
-            "k_ej of the spring (4); the plane has none (Assumption 2 fails)"
-        ]
-    u_i, l_i = Qi.get("u_M"), Qi.get("lhs_41")
-    ok41 = ok(
-        [f"B_g{i + 1}" for i in range(scenario.robot.n)]
-        + [f"B_J{i + 1}" for i in range(scenario.robot.n)]
-    )
+        from fpc_verify.paper.plane import NOT_EVALUATED
+
+        not_eval += NOT_EVALUATED
+    u_i, l_i = Q_iv.get("u_M"), Q_iv.get("lhs_41")
+    ok41 = ok([f"B_{t}{i + 1}" for t in "gJ" for i in range(scenario.robot.n)])
     ev41 = (
         f"u_M = min_i (T_i - B_gi)/B_Ji in [{_f(u_i, 'lo')}, {_f(u_i, 'hi')}], "
         f"sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2) = {mid_float(Q_att['lhs_41']):.6g}; "
@@ -299,11 +274,9 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     )
     c41 = make("(41)", "sec4", (u_i, Q_att.get("u_M")), (l_i, Q_att["lhs_41"]), ok41, ev41)
     if not c41.holds and Q_att.get("u_M") is not None:
-        scale = mid_float(Q_att["u_M"]) / mid_float(Q_att["lhs_41"])
-        c41 = replace(
-            c41,
-            evidence=f"{ev41}; it would hold with every M scaled by c < u_M / lhs ~ {scale:.4g}",
-        )
+        from fpc_verify.paper.statement_failed import hint_41
+
+        c41 = hint_41(c41, mid_float(Q_att["u_M"]), mid_float(Q_att["lhs_41"]))
     conds.append(c41)
     a4 = replace(
         c41,

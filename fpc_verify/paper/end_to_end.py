@@ -37,59 +37,25 @@ from fpc_verify.paper import level_sets as ls
 
 PREC = 128
 LASALLE = "LaSalle's invariance principle (Khalil, Nonlinear Systems, 3rd ed., Thm 4.4)"
-ASSUMED = (
-    "continuous-time control (the sampled loop is not covered)",
-    "exact force measurement",
-    "frictionless, undamped contact",
-    "exact model (the robot file's parameters)",
-)
 
 
 @dataclass(frozen=True)
 class EndToEnd:
-    """The regional statement and every number it rests on (outward-rounded floats)."""
+    """The regional statement's checks and every number they rest on (outward-rounded floats)."""
 
     statement_id: str  # "1'" (spring) or "1''" (wall frame)
     status: str
-    statement: str
     evidence: tuple[str, ...]
     V0_upper: float | None = None
     level: dict | None = None
     q_star: tuple[tuple[float, float], ...] | None = None
-    z_star: tuple[tuple[float, float], ...] | None = None
     x_star: tuple[tuple[float, float], ...] | None = None
     lhs_41: float | None = None  # upper end of sqrt(sum_j (M_Fj + M_Pj + M_Dj + M_Ej)^2)
     u_M_lower: float | None = None
     witness: dict | None = None  # {"q_center": [...], "q_radius": r}: the Krawczyk box of q*
     obstructions: tuple[dict, ...] = ()
-    assumptions: tuple[str, ...] = ASSUMED
     cites: str = LASALLE
     checks: dict = field(default_factory=dict)
-
-    def to_dict(self) -> dict:
-        pairs = lambda v: None if v is None else [list(x) for x in v]  # noqa: E731
-        return {
-            "statement_id": self.statement_id,
-            "status": self.status,
-            "statement": self.statement,
-            "evidence": list(self.evidence),
-            "V0_upper": self.V0_upper,
-            "level": self.level,
-            "q_star": pairs(self.q_star),
-            "z_star": pairs(self.z_star),
-            "x_star": pairs(self.x_star),
-            "lhs_41": self.lhs_41,
-            "u_M_lower": self.u_M_lower,
-            "witness": self.witness,
-            "obstructions": list(self.obstructions),
-            "assumptions": list(self.assumptions),
-            "cites": self.cites,
-            "checks": dict(self.checks),
-        }
-
-
-def _enc(a: arb) -> tuple[float, float]:
-    return (float(lo_float(a)), float(hi_float(a)))
 
 
 def check_41(gains, m: int, u_M) -> tuple[str, str, float, float | None]:
@@ -158,10 +124,6 @@ def evaluate(
     """
     sid = "1''" if frame == "wall" else "1'"
     W = list(sc.workspace)
-    statement = (
-        f"Proposition {sid}: from q(0) at rest the robot stays in W, no actuator saturates, and "
-        "it converges to the equilibrium x*"
-    )
     ev, checks = [], {}
     with ctx.workprec(PREC):
         if frame == "wall":
@@ -186,21 +148,16 @@ def evaluate(
         if any(z is None for z in zs):
             checks["z*"] = NOT_REFUTED
             return EndToEnd(
-                sid, NOT_REFUTED, statement, (*ev, "no certified root of St_j"),
+                sid, NOT_REFUTED, (*ev, "no certified root of St_j"),
                 lhs_41=lhs_41, u_M_lower=u_lo, checks=checks,
             )  # fmt: skip
         checks["z*"] = PROVED
         x_star = [sum((R[k][i] * zs[k] for k in range(sc.m)), arb(0)) for i in range(sc.m)]
-        centre = [0.5 * (lo + hi) for lo, hi in W]
-        guesses = [q_guess] if q_guess is not None else [sc.q0, centre]
-        if witness is not None:
-            found = _q_star_given(sc, x_star, witness)
-        elif search:
+        found = None if witness is None else _q_star_given(sc, x_star, witness)
+        if witness is None and search:
             from fpc_verify.paper.end_to_end_search import q_star_search
 
-            found = q_star_search(sc, x_star, guesses)
-        else:
-            found = None
+            found = q_star_search(sc, x_star, q_guess)
         inside = False
         if found is not None:
             q_t, rad = found
@@ -215,19 +172,20 @@ def evaluate(
         # by (10) and W(theta(0)) = 0.
         V0 = ls.storage_upper_bound(axes, z_pt, zs, sc.q0, arb(0))
         level = ls.level_lower_bound(axes, z_box, z_pt, zs, W)
-        below = V0 < level.lower
+        below = V0 < level["lower"]
         checks["V(0) < l*(W)"] = PROVED if below else NOT_REFUTED
         ev.append(
-            f"V(0) <= {V0:.6g} {'<' if below else '>='} l*(W) >= {level.lower:.6g} "
-            f"(l* <= {level.upper:.6g}, attained near q = "
-            f"({', '.join(f'{np.rad2deg(v):.4g}' for v in level.where)}) deg on {level.face})"
+            f"V(0) <= {V0:.6g} {'<' if below else '>='} l*(W) >= {level['lower']:.6g} "
+            f"(l* <= {level['upper']:.6g}, attained near q = "
+            f"({', '.join(f'{np.rad2deg(v):.4g}' for v in level['where_rad'])}) deg on "
+            f"{level['face']})"
         )
         obstructions = ()
         if not below and search:  # untrusted: printed as reasons, never a verdict
             from fpc_verify.paper.end_to_end_search import obstructions_of
 
             obstructions = obstructions_of(
-                sc, axes, R, z_pt, zs, W, q_star, guesses, V0, obstruction_starts
+                sc, axes, R, z_pt, zs, W, q_star, q_guess, V0, obstruction_starts
             )
     good = all(checks[k] == PROVED for k in checks)
     # A failed sufficient condition is no counterexample: the statement is then not proved.
@@ -235,13 +193,11 @@ def evaluate(
     return EndToEnd(
         sid,
         status,
-        statement,
         tuple(ev),
         V0_upper=V0,
-        level=level.to_dict(),
+        level=level,
         q_star=q_star,
-        z_star=tuple(_enc(z) for z in zs),
-        x_star=tuple(_enc(x) for x in x_star),
+        x_star=tuple((lo_float(x), hi_float(x)) for x in x_star),
         lhs_41=lhs_41,
         u_M_lower=u_lo,
         witness=wit,

@@ -29,10 +29,9 @@ are search output: they never decide a verdict, are not searched for again, and
 
 from __future__ import annotations
 
-import math
-
 from fpc_verify.errors import InputError
 from fpc_verify.kernel.status import CITED, ERROR, NOT_REFUTED, PROVED
+from fpc_verify.paper.statement import _deg, workspace_text
 
 CERTIFIED, NOT_CERTIFIED = "certified", "not certified"
 NOT_APPLICABLE, NOT_COVERED = "not applicable", "not covered"
@@ -78,10 +77,6 @@ def entry(sid, verdict, status, statement, reasons=(), evidence=(), assumptions=
 
 def _pair(e: dict | None):
     return None if not e else [e["lower"], e["upper"]]
-
-
-def _deg(v: float) -> str:
-    return f"{math.degrees(v):.4g}"
 
 
 # ------------------------------------------------------------------------- Proposition 1
@@ -168,10 +163,7 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
     for name, vals in (("x_star", r.x_star), ("q_star", r.q_star)):
         for j, v in enumerate(vals or ()):
             numbers[f"{name}{j + 1}"] = list(v)
-    ws = ", ".join(
-        f"{s.name} in [{_deg(a)}, {_deg(b)}] deg"
-        for s, (a, b) in zip(scenario.robot.q, scenario.workspace, strict=True)
-    )
+    ws = workspace_text(cert)
     if ok:
         x = ", ".join(f"{0.5 * (a + b):.6g}" for a, b in r.x_star)
         qs = ", ".join(_deg(0.5 * (a + b)) for a, b in r.q_star)
@@ -182,12 +174,10 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
         )
         verdict, status, reasons = CERTIFIED, CITED, []
         evidence = [*r.evidence, f"cited: {r.cites}"]
-    else:
-        text = f"Proposition {sid} does NOT certify these gains end to end from q(0)"
-        from fpc_verify.paper.statements_reasons import failure_reasons  # only when it fails
+    else:  # the wording of a failure (lazily: only a statement that fails needs it)
+        from fpc_verify.paper.statements_reasons import failed
 
-        verdict, status, reasons = NOT_CERTIFIED, NOT_REFUTED, pre + failure_reasons(r)
-        evidence = list(r.evidence)
+        text, verdict, status, reasons, evidence = failed(sid, r, pre)
     ent = entry(sid, verdict, status, text, reasons, evidence, ASSUMPTIONS[sid], numbers)
     ent["checks"] = dict(r.checks)
     ent["level"] = r.level
@@ -219,12 +209,9 @@ def evaluate_statements(scenario, cert, given: list | None = None) -> list[dict]
             msg = f"{type(exc).__name__}: {exc}"[:300]
             out.append(entry(sid, NOT_CERTIFIED, ERROR, TITLES[sid], [f"evaluation failed: {msg}"]))
     else:  # world-frame gains on a plane (lazily: only such certificates need it)
-        from fpc_verify.paper.statements_world import local_entry, not_covered_entry
+        from fpc_verify.paper.statements_world import world_entries
 
-        out.append(not_covered_entry(scenario))
-        loc = local_entry(scenario, cert, gv("local"))
-        if loc is not None:
-            out.append(loc)
+        out += world_entries(scenario, cert, gv("local"))
     return out
 
 
@@ -260,15 +247,12 @@ def comparable(statements, skip_local: bool = False) -> list | None:
         return statements
     out = []
     for s in statements:
-        if not isinstance(s, dict):
-            out.append(s)
-            continue
-        if skip_local and s.get("id") == "local":
-            continue
-        c = {k: v for k, v in s.items() if k != "obstructions"}
-        if isinstance(c.get("reasons"), list):
-            c["reasons"] = [
-                r for r in c["reasons"] if not (isinstance(r, str) and r.startswith(SEARCH_PREFIX))
-            ]
-        out.append(c)
+        if isinstance(s, dict):
+            if skip_local and s.get("id") == "local":
+                continue
+            s = {k: v for k, v in s.items() if k != "obstructions"}
+            if isinstance(s.get("reasons"), list):
+                # (a JSON value that is no string never prints as "obstruction...")
+                s["reasons"] = [r for r in s["reasons"] if not str(r).startswith(SEARCH_PREFIX)]
+        out.append(s)
     return out
