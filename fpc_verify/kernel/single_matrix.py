@@ -29,16 +29,6 @@ def Q_matrix(eps, c: dict):
     ]
 
 
-def split_blocks(eps, c: dict):
-    """The three 2x2 matrices of (36) in the order (w_2, w_3, w_4)."""
-    k, bd, fm, fM, bM = c["kappa"], c["beta_d"], c["f_m"], c["f_M"], c["beta_M"]
-    return (
-        [[eps, -eps * k], [-eps * k, k * bd]],
-        [[k * bd, -k], [-k, fm - eps * bM]],
-        [[eps, -eps * fM], [-eps * fM, fm - eps * bM]],
-    )
-
-
 def W1_matrix(eps, alpha, c: dict):
     """The paper's positivity matrix (31) (= A of (62))."""
     mM, mm = c["mu_M"], c["mu_m"]

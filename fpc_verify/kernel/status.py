@@ -28,20 +28,12 @@ ERROR = "error"
 #: Every allowed status, strongest claim first.
 STATUSES: tuple[str, ...] = (PROVED, CITED, REFUTED, NOT_REFUTED, ERROR)
 
-#: Statuses a conclusion may rest on.
-ESTABLISHED: tuple[str, ...] = (PROVED, CITED)
-
 
 def check_status(status: str) -> str:
     """Return ``status`` unchanged, or raise ``ValueError`` if it is not one of :data:`STATUSES`."""
     if status not in STATUSES:
         raise ValueError(f"status must be one of {STATUSES}, got {status!r}")
     return status
-
-
-def established(status: str) -> bool:
-    """True for ``proved`` and ``cited``: what a conclusion may rest on."""
-    return status in ESTABLISHED
 
 
 @dataclass(frozen=True)

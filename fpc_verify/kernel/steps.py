@@ -8,7 +8,15 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from fpc_verify.kernel.status import ERROR, NOT_REFUTED, REFUTED
+from fpc_verify.kernel.status import CITED, ERROR, NOT_REFUTED, PROVED, REFUTED
+
+#: Statuses a conclusion may rest on.
+ESTABLISHED: tuple[str, ...] = (PROVED, CITED)
+
+
+def established(status: str) -> bool:
+    """True for ``proved`` and ``cited``: what a conclusion may rest on."""
+    return status in ESTABLISHED
 
 
 def weakest(statuses: Iterable[str]) -> str | None:

@@ -41,9 +41,8 @@ from fpc_verify.kernel.status import (
     PROVED,
     REFUTED,
     check_status,
-    established,
 )
-from fpc_verify.kernel.steps import weakest
+from fpc_verify.kernel.steps import established, weakest
 from fpc_verify.parallel import run_jobs
 
 KINDS = ("identity", "inequality", "definiteness", "implication", "definition", "lemma")

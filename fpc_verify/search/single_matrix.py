@@ -47,7 +47,6 @@ from fpc_verify.kernel.single_matrix import (
     eps_Q_closed,
     pd_proved,
     recheck,
-    split_blocks,
     verify,
 )
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED
@@ -65,6 +64,16 @@ __all__ = [
     "split_blocks",
     "verify",
 ]
+
+
+def split_blocks(eps, c: dict):
+    """The three 2x2 matrices of (36) in the order (w_2, w_3, w_4)."""
+    k, bd, fm, fM, bM = c["kappa"], c["beta_d"], c["f_m"], c["f_M"], c["beta_M"]
+    return (
+        [[eps, -eps * k], [-eps * k, k * bd]],
+        [[k * bd, -k], [-k, fm - eps * bM]],
+        [[eps, -eps * fM], [-eps * fM, fm - eps * bM]],
+    )
 
 
 def _float_consts(c: dict) -> dict:
