@@ -1,7 +1,4 @@
-"""B_g witnesses other than a box bound: g_i = 0 identically, and bounds on all of R^n.
-
-A robot whose g_i is identically zero gets an ``exact-zero`` witness for B_g_i (no bundled
-robot's certificate has one, so a recheck loads this module only when it meets one).
+"""Bounds on all of R^n (Property 2 as the paper states it) from one full-period box.
 
 A bound of g_i proved on a box covering a full period of every joint holds on all of R^n when
 g_i is exactly 2 pi-periodic in every joint. Only the API's global bounds
@@ -45,21 +42,3 @@ def check_global(robot: Robot, name: str, w: dict, box, msg: str) -> tuple[bool,
     ):
         return False, f"{name}: global bound needs g 2 pi-periodic and a full-period box"
     return True, msg + "; g is 2 pi-periodic in every joint, so the bound holds on all of R^n"
-
-
-def identically_zero(expr) -> bool:
-    """``expr`` simplifies to 0 (exact: sympy, trigonometric identities expanded)."""
-    return sp.simplify(sp.expand_trig(expr)) == 0
-
-
-def check_exact_zero(robot: Robot, name: str, w: dict, value) -> tuple[bool, str]:
-    """An ``exact-zero`` witness: valid only for B_g_i, and only when g_i simplifies to 0."""
-    if not name.startswith("B_g") or w.get("claim", name) != name:
-        return (
-            False,
-            f"{name}: exact-zero witness only applies to B_g (claims {w.get('claim')!r})",
-        )
-    i = int(name[3:]) - 1
-    if not identically_zero(arb_model(robot).joint.g[i]):
-        return False, f"{name}: g_{i + 1} is not identically zero"
-    return float(value) >= 0, f"{name}: g_{i + 1} = 0 identically"

@@ -17,12 +17,19 @@ from __future__ import annotations
 
 import math
 
+import sympy as sp
+
 from fpc_verify.kernel.arbmodel import arb_model
 from fpc_verify.kernel.functions import anchor_ok, domain, phi_for, side_of
 from fpc_verify.kernel.interval import check_tree
 from fpc_verify.kernel.pointwise import other_side
 from fpc_verify.kernel.sos import check_sos
 from fpc_verify.model.robot import Robot
+
+
+def identically_zero(expr) -> bool:
+    """``expr`` simplifies to 0 (exact: sympy, trigonometric identities expanded)."""
+    return sp.simplify(sp.expand_trig(expr)) == 0
 
 
 def _in_box(q, box) -> bool:
@@ -108,10 +115,17 @@ def recheck_bound(
     value = bound_dict.get("lower") if side == "lower" else bound_dict.get("upper")
     if value is None or not math.isfinite(float(value)):
         return False, f"{name}: proved but the {side} bound is missing"
-    if kind == "exact-zero":  # g_i = 0 identically: no bundled robot's certificate has one
-        from fpc_verify.kernel.periodic import check_exact_zero
-
-        ok, msg = check_exact_zero(robot, name, w, value)
+    if kind == "exact-zero":
+        if not name.startswith("B_g") or w.get("claim", name) != name:
+            return (
+                False,
+                f"{name}: exact-zero witness only applies to B_g (claims {w.get('claim')!r})",
+            )
+        am = arb_model(robot)
+        i = int(name[3:]) - 1
+        if not identically_zero(am.joint.g[i]):
+            return False, f"{name}: g_{i + 1} is not identically zero"
+        ok, msg = float(value) >= 0, f"{name}: g_{i + 1} = 0 identically"
     elif kind in ("sos", "arb-taylor"):
         claim = w.get("claim")
         allowed = {name} | ({"k_F"} if name in ("k_c", "k_c34") and kind == "arb-taylor" else set())

@@ -13,9 +13,10 @@ from fpc_verify.errors import InputError
 from fpc_verify.kernel.arbmodel import ArbModel, arb_model
 from fpc_verify.kernel.bound import Bound, constant_names
 from fpc_verify.kernel.functions import side_of
-from fpc_verify.kernel.periodic import PERIOD_BOX, identically_zero, periodic_in
+from fpc_verify.kernel.periodic import PERIOD_BOX, periodic_in
 from fpc_verify.kernel.pointwise import other_side
 from fpc_verify.kernel.status import NOT_REFUTED, PROVED, REFUTED
+from fpc_verify.kernel.witness import identically_zero
 from fpc_verify.model.robot import Robot
 from fpc_verify.model.symbolic import NumericModel
 from fpc_verify.parallel import run_jobs, workers_for
