@@ -13,7 +13,7 @@ models) and returns lists: enclosures of the exact functions.
 
 from __future__ import annotations
 
-from functools import cached_property, reduce
+from functools import reduce
 
 import sympy as sp
 
@@ -31,37 +31,17 @@ class ArbModel:
         self.n = robot.n
         self.joint = JointModel(robot.substituted())
         self.q = list(robot.q)
+        self._fns: dict = {}
 
-    def _compile(self, exprs):
-        return compile_arb([sp.sympify(e) for e in exprs], self.q, taylor=True)
-
-    @cached_property
-    def _J(self):
-        return self._compile(list(self.joint.J))
-
-    def _derivatives(self, M):
-        """dM/dq_1, ..., dM/dq_n, each flattened row by row."""
-        return self._compile([e for qk in self.q for e in M.diff(qk)])
-
-    @cached_property
-    def _dJ(self):
-        return self._derivatives(self.joint.J)
-
-    @cached_property
-    def _H(self):
-        return self._compile(list(self.joint.H))
-
-    @cached_property
-    def _dH(self):
-        return self._derivatives(self.joint.H)
-
-    @cached_property
-    def _g(self):
-        return self._compile(list(self.joint.g))
-
-    @cached_property
-    def _F(self):
-        return self._compile(list(self.joint.F))
+    def _fn(self, key: str):
+        """The compiled evaluator of ``key`` (J, H, g, F, or dJ, dH: each dM/dq_k flattened row
+        by row, k = 1..n), built on first use."""
+        f = self._fns.get(key)
+        if f is None:
+            M = getattr(self.joint, key.removeprefix("d"))
+            exprs = [e for qk in self.q for e in M.diff(qk)] if key[0] == "d" else list(M)
+            f = self._fns[key] = compile_arb([sp.sympify(e) for e in exprs], self.q, taylor=True)
+        return f
 
     def _square(self, flat):
         n = self.n
@@ -73,24 +53,24 @@ class ArbModel:
 
     def J(self, q):
         """Analytical Jacobian J(q) = dx/dq (square, m = n)."""
-        return self._square(self._J(*q))
+        return self._square(self._fn("J")(*q))
 
     def dJ(self, q):
         """[dJ/dq_k for k = 1..n]."""
-        return self._stack(self._dJ(*q))
+        return self._stack(self._fn("dJ")(*q))
 
     def H(self, q):
-        return self._square(self._H(*q))
+        return self._square(self._fn("H")(*q))
 
     def dH(self, q):
         """[dH/dq_k for k = 1..n]."""
-        return self._stack(self._dH(*q))
+        return self._stack(self._fn("dH")(*q))
 
     def g(self, q):
-        return self._g(*q)
+        return self._fn("g")(*q)
 
     def F(self, q):
-        return self._square(self._F(*q))
+        return self._square(self._fn("F")(*q))
 
     def detJ(self, q):
         return la.det(self.J(q))
