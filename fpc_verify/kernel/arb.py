@@ -137,9 +137,7 @@ class NoBallRule(ValueError):
     """The expression (or its value on these balls) has no rigorous enclosure rule."""
 
 
-def _abs(a):
-    if isinstance(a, TM):
-        raise NoBallRule("abs of a Taylor model")
+def _abs(a: arb) -> arb:  # a ball only: UNARY and _ipow never pass a Taylor model
     if a >= 0:
         return a
     if a <= 0:

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from functools import cache, reduce
 from itertools import combinations_with_replacement
-from operator import add, mul
+from operator import add, mul, sub
 
 from flint import arb, arb_series
 
@@ -169,10 +169,9 @@ class TM:
                     c[ic] = c[ic] + ca * b[ib]
         sa, sb = self.sums(), o.sums()
         k = tab.k
-        R = _ZERO
-        for i in range(1, k + 1):
-            for j in range(k + 1 - i, k + 1):
-                R = R + sa[i] * sb[j]
+        R = reduce(
+            add, (sa[i] * sb[j] for i in range(1, k + 1) for j in range(k + 1 - i, k + 1)), _ZERO
+        )
         Ra, Rb = self.R, o.R
         if not (Ra.is_zero() and Rb.is_zero()):
             Pa = sum(sa[1:], sa[0])
@@ -213,10 +212,8 @@ class TM:
         return self.reciprocal()._scale(o)
 
     def __pow__(self, n):
-        if not isinstance(n, int):
-            raise TypeError("TM ** needs an integer exponent")
-        if n < 0:
-            return (self ** (-n)).reciprocal()
+        if not isinstance(n, int) or n < 0:  # 1 / x^n is compiled as such (kernel.arb._ipow)
+            raise TypeError("TM ** needs a nonnegative integer exponent")
         if n == 0:
             return TM([_ONE] + [_ZERO] * (len(self.c) - 1), _ZERO, self.ctx)
         out, base = None, self
@@ -241,12 +238,8 @@ class TM:
         """
         tab = self.ctx.tab
         rad, rp, c = self.ctx.radii, self.ctx.rpow, self.c
-        lo = c[0] - self.R
-        for idx in tab.mixed:
-            lo = lo - c[idx].abs_upper() * rp[idx]
-        s = self.sums()
-        for m in range(3, tab.k + 1):
-            lo = lo - s[m]
+        lo = reduce(sub, (c[idx].abs_upper() * rp[idx] for idx in tab.mixed), c[0] - self.R)
+        lo = reduce(sub, self.sums()[3:], lo)
         for i in range(tab.d):
             b = c[tab.var[i]]
             a = c[tab.square[i]] if tab.k >= 2 else _ZERO
@@ -281,27 +274,20 @@ def restrict(z: list, n: int, k: int) -> list:
     return [TM.variable(z[i].c[0], i, ctx) for i in range(n)]
 
 
-_PROMOTE: dict = {}
+@cache
+def _plan(src: Tables, dst: Tables) -> list[tuple[int, int]]:
+    """(index in src, index in dst) of every monomial of src that dst keeps."""
+    pad = (0,) * (dst.d - src.d)
+    return [(i, dst.index[e + pad]) for i, e in enumerate(src.monos) if src.deg[i] <= dst.k]
 
 
 def promote(x, full):
     """A TM of the first variables, re-expressed (and truncated) on the box of TM ``full``."""
     if not isinstance(x, TM) or not isinstance(full, TM):
         return x
-    src, dst = x.ctx.tab, full.ctx.tab
-    key = (src.d, src.k, dst.d, dst.k)
-    plan = _PROMOTE.get(key)
-    if plan is None:
-        plan = []
-        for i, e in enumerate(src.monos):
-            if src.deg[i] <= dst.k:
-                plan.append((i, dst.index[e + (0,) * (dst.d - src.d)]))
-        _PROMOTE[key] = plan
-    s = x.sums()
-    R = x.R
-    for m in range(dst.k + 1, len(s)):
-        R = R + s[m]
+    dst = full.ctx.tab
+    R = reduce(add, x.sums()[dst.k + 1 :], x.R)  # the dropped degrees move into the remainder
     c = [_ZERO] * dst.M
-    for i, j in plan:
+    for i, j in _plan(x.ctx.tab, dst):
         c[j] = x.c[i]
     return TM(c, R, full.ctx)
