@@ -90,9 +90,7 @@ def check_sos(robot: Robot, w: dict) -> tuple[bool, str]:
             return False, f"joint {i + 1}: multiplier Gram matrix not PSD"
         L = _gram_poly(Gi, z1, n)
         gp = _arc_poly(mult["arc"], i, n)
-        for a in range(n):
-            for b in range(n):
-                S[a][b] = _add(S[a][b], nf(_mul(L[a][b], gp), n))
+        S = [[_add(S[a][b], nf(_mul(L[a][b], gp), n)) for b in range(n)] for a in range(n)]
     T = target(A, B, mu, side, n)
     for a in range(n):
         for b in range(n):

@@ -28,10 +28,6 @@ def _q(x) -> fmpq:
     return fmpq(f.numerator, f.denominator)
 
 
-def _qs(x: fmpq) -> str:
-    return str(x)
-
-
 def trig_poly(expr: sp.Expr, q, n: int) -> Poly | None:
     """``expr`` as an exact polynomial in (s_i, c_i), or None if it is not one."""
     s = sp.symbols(f"s1:{n + 1}")
@@ -99,28 +95,25 @@ def arc_ok(arc: dict, lo: float, hi: float) -> bool:
 def _gram_poly(G: list[list[fmpq]], basis, n: int) -> list[list[Poly]]:
     """(I_n (x) z)^T G (I_n (x) z), entry (a, b) = sum_kl G[aN + k][bN + l] z_k z_l."""
     N = len(basis)
-    out = [[{} for _ in range(n)] for _ in range(n)]
-    for a in range(n):
-        for b in range(n):
-            p: Poly = {}
-            for k in range(N):
-                for l in range(N):
-                    c = G[a * N + k][b * N + l]
-                    m = tuple(x + y for x, y in zip(basis[k], basis[l], strict=True))
-                    p[m] = p.get(m, fmpq(0)) + c
-            out[a][b] = nf(p, n)
-    return out
+
+    def entry(a: int, b: int) -> Poly:
+        p: Poly = {}
+        for k in range(N):
+            for l in range(N):
+                m = tuple(x + y for x, y in zip(basis[k], basis[l], strict=True))
+                p[m] = p.get(m, fmpq(0)) + G[a * N + k][b * N + l]
+        return nf(p, n)
+
+    return [[entry(a, b) for b in range(n)] for a in range(n)]
 
 
 def _arc_poly(arc: dict, i: int, n: int) -> Poly:
-    e = [0] * (2 * n)
-    es, ec = list(e), list(e)
-    es[2 * i] = 1
-    ec[2 * i + 1] = 1
+    """a c_i + b s_i - gamma, the arc constraint of joint i as a polynomial."""
+    c_i, s_i, one = (tuple(int(j == k) for j in range(2 * n)) for k in (2 * i + 1, 2 * i, None))
     return {
-        tuple(ec): _q(arc["a"]),
-        tuple(es): _q(arc["b"]),
-        tuple(e): -_q(arc["gamma"]),
+        c_i: _q(arc["a"]),
+        s_i: _q(arc["b"]),
+        one: -_q(arc["gamma"]),
     }
 
 
@@ -128,10 +121,8 @@ def ldl_psd(G: list[list[fmpq]]) -> bool:
     """Exact test that the symmetric rational matrix G is positive semidefinite (LDL^T)."""
     n = len(G)
     M = [list(r) for r in G]
-    for i in range(n):
-        for j in range(n):
-            if M[i][j] != M[j][i]:
-                return False
+    if any(M[i][j] != M[j][i] for i in range(n) for j in range(n)):
+        return False
     for k in range(n):
         p = M[k][k]
         if p < 0:

@@ -28,12 +28,11 @@ from fpc_verify.kernel.trigpoly import (
     _arc_poly,
     _mul,
     _q,
-    _qs,
     ldl_psd,
     nf,
 )
 from fpc_verify.model.robot import Robot
-from fpc_verify.search.sos_basis import arcs, monomials
+from fpc_verify.search.sos_basis import _qs, arcs, monomials
 
 
 def propose(robot: Robot, claim: str, box, degree: int = 1, max_gram: int = 60):

@@ -14,7 +14,12 @@ from fractions import Fraction
 from flint import arb
 
 from fpc_verify.kernel.arb import rational_ball as exact_arb
-from fpc_verify.kernel.trigpoly import _q, _qs
+from fpc_verify.kernel.trigpoly import _q
+
+
+def _qs(x) -> str:
+    """A rational as the string a witness stores (e.g. "3/7")."""
+    return str(x)
 
 
 def monomials(n: int, degree: int) -> list[tuple[int, ...]]:
