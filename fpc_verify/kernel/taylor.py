@@ -147,17 +147,12 @@ class TM:
             return _ZERO
         return TM([a * s for a in self.c], self.R * s.abs_upper(), self.ctx)
 
-    def nonzero(self) -> list[int]:
-        """Indices of the coefficients that are not exactly zero."""
-        self.sums()  # computes _nz as a side effect
-        return self._nz
-
     def __mul__(self, o):
         if not isinstance(o, TM):
             return self._scale(o)
         tab = self.ctx.tab
-        a, b = self.c, o.c
-        na, nb = self.nonzero(), o.nonzero()
+        sa, sb = self.sums(), o.sums()  # and _nz, the indices of the nonzero coefficients
+        a, b, na, nb = self.c, o.c, self._nz, o._nz
         if len(na) > len(nb):
             a, b, na, nb = b, a, nb, na
         c = [_ZERO] * tab.M
@@ -167,7 +162,6 @@ class TM:
             for ib, ic in rows[ia]:
                 if ib in bset:
                     c[ic] = c[ic] + ca * b[ib]
-        sa, sb = self.sums(), o.sums()
         k = tab.k
         R = reduce(
             add, (sa[i] * sb[j] for i in range(1, k + 1) for j in range(k + 1 - i, k + 1)), _ZERO
