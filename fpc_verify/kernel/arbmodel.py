@@ -97,10 +97,7 @@ class ArbModel:
             ]
             M = la.sub(G, la.matmul(HJinv, dJ[l]))
             N.append(la.matmul(JinvT, la.matmul(M, Jinv)))
-        T = []
-        for k in range(n):
-            T.append(reduce(la.add, (la.scale(N[l], Jinv[l][k]) for l in range(n))))
-        return T
+        return [reduce(la.add, (la.scale(N[l], Jinv[l][k]) for l in range(n))) for k in range(n)]
 
 
 _MODELS: dict[int, tuple[Robot, ArbModel]] = {}

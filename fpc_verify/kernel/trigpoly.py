@@ -52,9 +52,7 @@ def nf(p: Poly, n: int) -> Poly:
         ks = [mon[2 * i + 1] // 2 for i in range(n)]  # c_i^(2k + r) = c_i^r (1 - s_i^2)^k
         for js in product(*(range(k + 1) for k in ks)):
             m = [x + 2 * js[i // 2] if i % 2 == 0 else x % 2 for i, x in enumerate(mon)]
-            cf = co
-            for k, j in zip(ks, js, strict=True):
-                cf = cf * math.comb(k, j) * (-1) ** j
+            cf = co * math.prod(math.comb(k, j) * (-1) ** j for k, j in zip(ks, js, strict=True))
             t = tuple(m)
             out[t] = out.get(t, fmpq(0)) + cf
     return {m: c for m, c in out.items() if c != 0}
