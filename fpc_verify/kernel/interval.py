@@ -70,25 +70,20 @@ def tokens(tree: str) -> list[str]:
 
 def leaves_of(tree: str, box: Box) -> list[Box]:
     """The leaf boxes of a pre-order tree; raises ``ValueError`` if the tree is malformed."""
-    toks = tokens(tree)
+    toks = iter(tokens(tree))
     out: list[Box] = []
     stack: list[Box] = [list(box)]
-    pos = 0
     while stack:
-        if pos >= len(toks):
+        if (t := next(toks, None)) is None:
             raise ValueError("bisection tree ends early")
         b = stack.pop()
-        t = toks[pos]
-        pos += 1
         if t == "L":
             out.append(b)
             continue
         if not t.isdigit() or int(t) >= len(b):
             raise ValueError(f"bad token {t!r} in bisection tree")
-        left, right = bisect(b, int(t))
-        stack.append(right)
-        stack.append(left)
-    if pos != len(toks):
+        stack.extend(bisect(b, int(t))[::-1])  # (right, left): the left half is next
+    if next(toks, None) is not None:
         raise ValueError("bisection tree has trailing tokens")
     return out
 
