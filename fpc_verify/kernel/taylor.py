@@ -101,22 +101,15 @@ class TM:
 
     def sums(self) -> list[arb]:
         """[|c_0|, S_1, ..., S_k]: magnitude of each degree's part over the box."""
-        s = self._s
-        if s is None:
-            tab = self.ctx.tab
-            s = [_ZERO] * (tab.k + 1)
+        if self._s is None:
+            deg = self.ctx.tab.deg
             rp = self.ctx.rpow
-            deg = tab.deg
-            s[0] = self.c[0].abs_upper()
-            nz = [0] if not self.c[0].is_zero() else []
-            for i in range(1, tab.M):
-                c = self.c[i]
-                if not c.is_zero():
-                    nz.append(i)
-                    s[deg[i]] = s[deg[i]] + c.abs_upper() * rp[i]
+            self._nz = [i for i, c in enumerate(self.c) if not c.is_zero()]
+            s = [_ZERO] * (self.ctx.tab.k + 1)
+            for i in self._nz:  # i = 0 gives s[0] = 0 + |c_0| * 1 = |c_0| exactly
+                s[deg[i]] = s[deg[i]] + self.c[i].abs_upper() * rp[i]
             self._s = s
-            self._nz = nz
-        return s
+        return self._s
 
     def bound(self) -> arb:
         """|f| over the box: |P| + R."""
