@@ -15,7 +15,7 @@ analytic expression on an interval, which is what the enclosure proofs work on.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 
 import sympy as sp
@@ -57,7 +57,6 @@ class GSF:
     L: sp.Expr | None = None
     sigma_prime_M: sp.Expr | None = None
     is_strictly_increasing: bool | None = None
-    params: dict = field(default_factory=dict, compare=False)
 
     def __call__(self, s):
         """sigma(s), vectorised over numpy arrays (floats: evidence, never proof)."""
@@ -105,7 +104,7 @@ def sigma_h(M: object, L: object | None = None, *, source="saturation", field=""
     if (L - M).is_positive:
         raise InputError(source, f"{field}L", f"sigma_h is linear only on |x| <= M, L={L} > M={M}")
     expr = sigma_expr("sigma_h", X, M, M)
-    return GSF(f"sigma_h(x; M={M})", "sigma_h", expr, M, L, sp.Integer(1), False, {"M": M})
+    return GSF(f"sigma_h(x; M={M})", "sigma_h", expr, M, L, sp.Integer(1), False)
 
 
 def sigma_s(L: object, M: object, *, source="saturation", field="") -> GSF:
@@ -120,8 +119,7 @@ def sigma_s(L: object, M: object, *, source="saturation", field="") -> GSF:
     if not (M - L).is_positive:
         raise InputError(source, f"{field}L", f"sigma_s needs 0 < L < M, got L={L}, M={M}")
     expr = sigma_expr("sigma_s", X, L, M)
-    params = {"L": L, "M": M}
-    return GSF(f"sigma_s(x; L={L}, M={M})", "sigma_s", expr, M, L, sp.Integer(1), True, params)
+    return GSF(f"sigma_s(x; L={L}, M={M})", "sigma_s", expr, M, L, sp.Integer(1), True)
 
 
 #: Symbols of the parametric definitions (positive reals).

@@ -184,8 +184,7 @@ def from_expression(
         raise InputError(source, field, f"unexpected symbols in {text!r}")
     if expr.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
         raise InputError(source, field, f"expression {text!r} is not finite")
-    params = {"M": Mv} | ({"L": Lv} if Lv is not None else {})
-    return GSF(text, "expression", expr, Mv, Lv, None, None, params)
+    return GSF(text, "expression", expr, Mv, Lv)
 
 
 class BumpSaturation:
