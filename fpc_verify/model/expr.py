@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import math
 import re
+from collections import namedtuple
 from collections.abc import Mapping
-from dataclasses import dataclass
 
 import sympy as sp
 
@@ -45,11 +45,8 @@ _TOKEN = re.compile(
 _NOT_FINITE = (sp.zoo, sp.nan, sp.oo, -sp.oo)
 
 
-@dataclass(frozen=True)
-class _Tok:
-    kind: str
-    text: str
-    pos: int
+#: a token: its kind (a group name of _TOKEN: num, name or op) and its text
+_Tok = namedtuple("_Tok", "kind text")
 
 
 def _tokenize(text: str, source: str, field: str) -> list[_Tok]:
@@ -63,7 +60,7 @@ def _tokenize(text: str, source: str, field: str) -> list[_Tok]:
                 source, field, f"unexpected character {bad!r} in expression {clip(text)!r}"
             )
         kind = m.lastgroup
-        toks.append(_Tok(kind, m.group(kind), m.start(kind)))
+        toks.append(_Tok(kind, m.group(kind)))
         pos = m.end()
     return toks
 
@@ -241,22 +238,16 @@ class _Parser:
                         f"exponent {clip(str(exponent), 40)}",
                         "max_exponent",
                     )
-                if base.is_number:
-                    self._check_power_size(base, exponent)
+                if base.is_number:  # bound log10|base^exponent|: ((2^64)^64)^64 never runs
+                    b = abs(complex(base.evalf(15)))
+                    size = float(exponent) * math.log10(b) if b else 0.0
+                    if abs(size) > limit("max_literal_exponent"):
+                        what = f"a power of about 10^{size:.0f}"
+                        raise exceeded(self.source, self.field, what, "max_literal_exponent")
                 if base.is_zero and exponent.is_negative:
                     self.fail("division by zero")
             return self.check(base**exponent, "a power")
         return base
-
-    def _check_power_size(self, base: sp.Expr, exponent: sp.Expr) -> None:
-        """Bound log10|base^exponent| before sympy computes it: ((2^64)^64)^64 never runs."""
-        b = abs(complex(base.evalf(15)))
-        if b == 0:
-            return
-        size = float(exponent) * math.log10(b)
-        if abs(size) > limit("max_literal_exponent"):
-            what = f"a power of about 10^{size:.0f}"
-            raise exceeded(self.source, self.field, what, "max_literal_exponent")
 
     def atom(self):
         t = self.take()
@@ -282,11 +273,10 @@ class _Parser:
                     # exp(1000) is a symbol to sympy but overflows every float evaluation
                     _check_number(sp.exp(args[0]), self.source, self.field, f"{t.text}(...)")
                 return self.check(fn(*args), f"{t.text}(...)")
-            if t.text in self.symbols:
-                return self.symbols[t.text]
-            if t.text in CONSTANTS:
-                return CONSTANTS[t.text]
-            self.fail(f"unknown symbol {clip(t.text, 40)!r}")
+            e = self.symbols.get(t.text, CONSTANTS.get(t.text))  # a declared name shadows pi
+            if e is None:
+                self.fail(f"unknown symbol {clip(t.text, 40)!r}")
+            return e
         if t.text == "(":
             e = self.sum()
             self.take(")")
