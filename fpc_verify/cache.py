@@ -70,7 +70,7 @@ def robot_hash(robot) -> str:
         h.update(Path(src).read_bytes())
     except OSError:
         h.update(b"<no file>")
-    for part in (robot.q, robot.x, robot.H, robot.g, robot.F, robot.T, robot.joint_types):
+    for part in (robot.q, robot.x, robot.H, robot.g, robot.F, robot.T, robot.types):
         h.update(sp.srepr(part).encode() + b"\0")
     h.update(sp.srepr(robot.pitch_cos2).encode() + b"\0")
     h.update(sp.srepr(getattr(robot, "C_given", None)).encode())

@@ -28,7 +28,7 @@ import sympy as sp
 from fpc_verify.errors import InputError
 from fpc_verify.model.expr import parse_expr
 from fpc_verify.model.tomlio import Table, read_toml
-from fpc_verify.model.units import unit_factor
+from fpc_verify.model.units import per_joint, unit_factor
 
 RESERVED = {"pi", "t"}
 
@@ -59,8 +59,8 @@ class Robot:
         Torque limits T_i of Assumption 1, in N m (exact rationals).
     C_given
         A Coriolis matrix copied from a source, if the file has one: compared, never used.
-    joint_types
-        ``"revolute"`` or ``"prismatic"`` per joint (empty: all revolute).
+    types
+        ``"revolute"`` (q in rad) or ``"prismatic"`` (q in m), one per joint.
     pitch_cos2
         With a ZYX ``pitch`` task coordinate: cos(pitch)^2 as a function of q, zero at the
         representation singularity (pitch = +/-90 deg), which is refused like det J = 0.
@@ -80,17 +80,12 @@ class Robot:
     C_given: sp.Matrix | None = None
     task_names: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default=())
-    joint_types: tuple[str, ...] = ()
+    types: tuple[str, ...] = ()
     pitch_cos2: sp.Expr | None = None
 
     @property
     def n(self) -> int:
         return len(self.q)
-
-    @property
-    def types(self) -> tuple[str, ...]:
-        """Joint types, one per joint: ``"revolute"`` (q in rad) or ``"prismatic"`` (q in m)."""
-        return self.joint_types or ("revolute",) * self.n
 
     @property
     def m(self) -> int:
@@ -108,10 +103,6 @@ class Robot:
         subbed = {k: None if v is None else v.xreplace(vals) for k, v in parts.items()}
         T = tuple(sp.sympify(t).xreplace(vals) for t in self.T)
         return replace(self, parameters=(), T=T, **subbed)
-
-
-def velocity_name(joint: str) -> str:
-    return f"{joint}_dot"
 
 
 def _name_list(tab: Table, key: str) -> list[str]:
@@ -185,21 +176,15 @@ def _square(tab: Table, key: str, n: int, symbols, symmetric: bool) -> sp.Matrix
     return M
 
 
-def _limits(tab: Table, n: int, types=None) -> tuple[sp.Expr, ...]:
+def _limits(tab: Table, n: int, types) -> tuple[sp.Expr, ...]:
     """Torque (N m) or, for a prismatic joint, force (N) limits; ``unit`` one or one per joint."""
     lim = tab.table("torque_limits")
     lim.unknown_keys({"values", "unit"})
     unit = lim.get("unit", None)
-    if isinstance(unit, list):
-        if len(unit) != n:
-            raise lim.error("unit", f"wrong shape: expected {n} units, got {len(unit)}")
-        factors = [
-            unit_factor(u, tab.source, f"{lim.key('unit')}[{i}]") for i, u in enumerate(unit)
-        ]
-    else:
-        if types is not None and "prismatic" in types and "revolute" in types:
-            raise lim.error("unit", 'mixed joints: give one unit per joint, e.g. ["N*m", "N"]')
-        factors = [unit_factor(unit, tab.source, lim.key("unit"))] * n
+    if not isinstance(unit, list) and "prismatic" in types and "revolute" in types:
+        raise lim.error("unit", 'mixed joints: give one unit per joint, e.g. ["N*m", "N"]')
+    units, keys = per_joint(unit, n, tab.source, lim.key("unit"))
+    factors = [unit_factor(u, tab.source, key) for u, key in zip(units, keys, strict=True)]
     vals = lim.numbers("values", n, positive=True)
     return tuple(sp.Rational(repr(v)) * f for v, f in zip(vals, factors, strict=True))
 
@@ -253,8 +238,8 @@ def load_robot(path: str | Path) -> Robot:
             if t not in ("revolute", "prismatic"):
                 raise InputError(source, f"joints.types[{i}]", f"unknown joint type {t!r}")
     q = tuple(sp.Symbol(nm, real=True) for nm in names)
-    qd = tuple(sp.Symbol(velocity_name(nm), real=True) for nm in names)
-    params = _parameters(top, set(names) | {velocity_name(nm) for nm in names})
+    qd = tuple(sp.Symbol(f"{nm}_dot", real=True) for nm in names)  # the velocity of q1: q1_dot
+    params = _parameters(top, {s.name for s in q + qd})
     symbols = {p.symbol.name: p.symbol for p in params} | {s.name: s for s in q}
     values = {p.symbol: p.value for p in params}
     n = len(q)
@@ -301,7 +286,7 @@ def load_robot(path: str | Path) -> Robot:
         C_given=C_given,
         task_names=tuple(task_names),
         notes=tuple(notes),
-        joint_types=tuple(types),
+        types=tuple(types),
         pitch_cos2=pitch_cos2,
     )
     from fpc_verify.model.finite import check_substituted  # issue 14: finite with the values

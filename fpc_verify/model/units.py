@@ -68,6 +68,16 @@ _REVOLUTE = (ANGLE_UNITS, "an angle unit (rad or deg)")
 _PRISMATIC = (LENGTH_UNITS, "a length unit (m, cm or mm)")
 
 
+def per_joint(unit: object, n: int, source: str, field: str) -> tuple[list, list[str]]:
+    """``unit`` once per joint (one unit for all ``n``, or a list of ``n``) and the field naming
+    each (``field`` or ``field[i]``)."""
+    if not isinstance(unit, list):
+        return [unit] * n, [field] * n
+    if len(unit) != n:
+        raise InputError(source, field, f"wrong shape: expected {n} units, got {len(unit)}")
+    return unit, [f"{field}[{i}]" for i in range(n)]
+
+
 def joint_factors(
     unit: object, types: tuple[str, ...] | list[str], names: list[str], source: str, field: str
 ) -> list[sp.Expr]:
@@ -77,13 +87,7 @@ def joint_factors(
     (``["deg", "deg", "mm"]``). A revolute joint takes ``rad`` or ``deg``, a prismatic joint
     ``m``, ``cm`` or ``mm``; an angle unit is never applied to a prismatic joint.
     """
-    n = len(types)
-    if isinstance(unit, list):
-        if len(unit) != n:
-            raise InputError(source, field, f"wrong shape: expected {n} units, got {len(unit)}")
-        units, keys = unit, [f"{field}[{i}]" for i in range(n)]
-    else:
-        units, keys = [unit] * n, [field] * n
+    units, keys = per_joint(unit, len(types), source, field)
     out = []
     for u, key, kind, name in zip(units, keys, types, names, strict=True):
         table, allowed = _REVOLUTE if kind == "revolute" else _PRISMATIC
