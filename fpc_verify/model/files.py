@@ -88,22 +88,6 @@ def _reason(exc: OSError) -> str:
     return exc.strerror or exc.__class__.__name__
 
 
-def check_digit_runs(text: str, source: str) -> None:
-    """No run of digits longer than ``max_literal_digits`` anywhere in a file's text.
-
-    Run before a TOML/JSON parser converts a literal to ``int`` (Python refuses more than 4300
-    digits with a ValueError; below that, a huge int would overflow ``float()`` later).
-    """
-    n = int(limit("max_literal_digits"))
-    for m in re.finditer(rf"\d[\d_]{{{n},}}", text):
-        digits = m.group(0).replace("_", "")
-        if len(digits) > n:
-            line = text.count("\n", 0, m.start()) + 1
-            raise exceeded(
-                source, f"line {line}", f"a number with {len(digits)} digits", "max_literal_digits"
-            )
-
-
 def check_nesting(value: Any, source: str, field: str = "") -> None:
     """Parsed data nested at most ``max_nesting`` lists/dicts deep (computed without recursion;
     a deeper value is reported as nested at most ``max_nesting + 2`` levels deep)."""
@@ -117,12 +101,23 @@ def check_nesting(value: Any, source: str, field: str = "") -> None:
         raise exceeded(source, field, f"nested {depth} levels deep", "max_nesting")
 
 
-def check_bracket_depth(text: str, source: str, field: str = "") -> None:
-    """Refuse text whose brackets nest beyond ``max_nesting`` before a recursive parser sees it.
-
-    Brackets inside strings count as well, so a valid file is refused only if its strings hold
-    more than ``max_nesting`` unclosed brackets (expressions use parentheses, never brackets).
-    """
+def parse_limited(text: str, source: str, field: str, kind: str, loads) -> Any:
+    """``loads(text)`` (TOML or JSON, ``kind``) once the digit runs and the bracket depth are
+    within limits; a parse error is one line ``malformed KIND: ...``."""
+    # No run of digits longer than max_literal_digits before the parser converts a literal to
+    # int (Python refuses more than 4300 digits with a ValueError; below that, a huge int would
+    # overflow float() later).
+    n = int(limit("max_literal_digits"))
+    for m in re.finditer(rf"\d[\d_]{{{n},}}", text):
+        digits = m.group(0).replace("_", "")
+        if len(digits) > n:
+            line = text.count("\n", 0, m.start()) + 1
+            raise exceeded(
+                source, f"line {line}", f"a number with {len(digits)} digits", "max_literal_digits"
+            )
+    # Brackets nested beyond max_nesting are refused before a recursive parser sees them.
+    # Brackets inside strings count as well, so a valid file is refused only if its strings hold
+    # more than max_nesting unclosed brackets (expressions use parentheses, never brackets).
     depth = 0
     for ch in text:
         if ch in "[{":
@@ -131,13 +126,6 @@ def check_bracket_depth(text: str, source: str, field: str = "") -> None:
                 raise exceeded(source, field, "brackets nest too deep", "max_nesting")
         elif ch in "]}":
             depth = max(depth - 1, 0)
-
-
-def parse_limited(text: str, source: str, field: str, kind: str, loads) -> Any:
-    """``loads(text)`` (TOML or JSON, ``kind``) once the digit runs and the bracket depth are
-    within limits; a parse error is one line ``malformed KIND: ...``."""
-    check_digit_runs(text, source)
-    check_bracket_depth(text, source, field)
     try:
         return loads(text)
     except (ValueError, RecursionError, OverflowError) as exc:  # also: a literal too large
