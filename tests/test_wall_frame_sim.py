@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fpc_verify.model.plane import wall_rotation
 from fpc_verify.model.scenario import GAIN_KEYS, Sensors, load_scenario
 from fpc_verify.sim import lyapunov as ly
 from fpc_verify.sim.metrics import equilibrium
@@ -60,7 +61,7 @@ def _mapped_world_twin(sc):
     """The world-frame scenario equal to the wall-frame ``sc`` when R is a signed permutation:
     world axis i carries the wall-frame gains of the axis j with R[j, i] = +-1 (the saturations
     are odd, so the sign drops out)."""
-    R = np.asarray(sc.wall_rotation())
+    R = np.asarray(wall_rotation(sc))
     assert set(np.abs(R).ravel()) == {0.0, 1.0}
     perm = [int(np.flatnonzero(R[:, i])[0]) for i in range(sc.m)]  # world axis i <- z axis
     g = sc.gains
@@ -84,7 +85,7 @@ def test_a_signed_permutation_wall_frame_equals_the_world_frame_with_mapped_gain
     for name in ("q", "qd", "x", "f_e", "u", "tau"):
         assert np.abs(getattr(ta, name) - getattr(tb, name)).max() < 1e-12, name
     # the controller's own signals are in its frame: z_j = +-x_i
-    R = np.asarray(sc.wall_rotation())
+    R = np.asarray(wall_rotation(sc))
     assert np.abs(ta.velocity - tb.velocity @ R.T).max() < 1e-12
     assert np.abs(np.array(a.final_q) - np.array(b.final_q)).max() < 1e-12
     # and the equilibria agree (the twin's is the paper's world-frame (17) solver's)
@@ -126,7 +127,7 @@ def test_scara_wall_makes_contact_and_settles_at_the_wall_frame_equilibrium():
     eq = res.equilibrium
     assert eq.exists and eq.in_contact and "wall frame" in eq.note
     # the wall-frame equilibrium is St_j(z_j*) = 0 per axis: check it independently
-    R = np.asarray(sc.wall_rotation())
+    R = np.asarray(wall_rotation(sc))
     ax = ly.axes(sc)
     z = R @ np.array(eq.x)
     assert abs(ax[0].st(z[0])) < 1e-9 and abs(ax[1].st(z[1])) < 1e-9

@@ -95,8 +95,7 @@ def check_finite_at(robot: Robot, Q: np.ndarray, unit: str = "rad") -> None:
         The first entry that is not, with the configuration (in ``unit``).
     """
     vals = robot.values
-    Q = np.atleast_2d(np.asarray(Q, dtype=float))
-    check_substituted(robot)
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))  # (check_substituted ran at load_robot)
     for field, name, M in _fields(robot):
         M = M.xreplace(vals)
         f = sp.lambdify(list(robot.q), list(M), modules="numpy")
@@ -138,8 +137,3 @@ def _finite_real(x) -> bool:
 def _q(q: np.ndarray, unit: str) -> str:
     vals = np.degrees(q) if unit == "deg" else q
     return "q = (" + ", ".join(f"{v:.6g}" for v in vals) + f") {unit}"
-
-
-def check_finite_on_box(robot: Robot, box, extra: Iterable[Sequence[float]] = ()) -> None:
-    """:func:`check_finite_at` on :func:`box_points` of ``box`` (radians); shown in degrees."""
-    check_finite_at(robot, box_points(box, extra), unit="deg")

@@ -33,6 +33,16 @@ def wall_rotation(sc: Scenario) -> tuple[tuple[float, ...], ...]:
     return ((-n2, n1), (n1, n2))
 
 
+def stiffness_matrix(env: Environment) -> list[list[float]]:
+    """K_e in (4): diag(K_e) for a spring, stiffness * n n^T for a plane (rank one)."""
+    if env.kind == "spring":
+        return [
+            [k if i == j else 0.0 for j, _ in enumerate(env.K_e)] for i, k in enumerate(env.K_e)
+        ]
+    n, k = env.normal, env.stiffness
+    return [[k * a * b for b in n] for a in n]
+
+
 def plane_environment(tab: Table, m: int) -> Environment:
     """``[environment]`` with ``type = "plane"``: the normal is normalised (not zero)."""
     tab.unknown_keys(

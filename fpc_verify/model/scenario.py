@@ -18,7 +18,7 @@ from typing import Any
 
 from fpc_verify.errors import InputError
 from fpc_verify.limits import clip, exceeded, limit
-from fpc_verify.model.finite import check_finite_on_box
+from fpc_verify.model.finite import box_points, check_finite_at
 from fpc_verify.model.robot import Robot, load_robot
 from fpc_verify.model.tomlio import Table, read_toml
 from fpc_verify.model.units import joint_factors, unit_factor
@@ -78,14 +78,11 @@ class Environment:
     printed_K_e: tuple[float, ...] | None = None
 
     def stiffness_matrix(self) -> list[list[float]]:
-        """K_e in (4): diag(K_e) for a spring, stiffness * n n^T for a plane (rank one)."""
-        if self.kind == "spring":
-            return [
-                [k if i == j else 0.0 for j, _ in enumerate(self.K_e)]
-                for i, k in enumerate(self.K_e)
-            ]
-        n, k = self.normal, self.stiffness
-        return [[k * a * b for b in n] for a in n]
+        """K_e in (4) (:func:`fpc_verify.model.plane.stiffness_matrix`: a recheck asks only for a
+        plane's, to refute Assumption 2)."""
+        from fpc_verify.model.plane import stiffness_matrix
+
+        return stiffness_matrix(self)
 
 
 @dataclass(frozen=True)
@@ -132,13 +129,6 @@ class Scenario:
     def m(self) -> int:
         return self.robot.m
 
-    def wall_rotation(self) -> tuple[tuple[float, ...], ...]:
-        """R of the wall frame (rows t, n; z = R x), or the identity for the world frame
-        (:func:`fpc_verify.model.plane.wall_rotation`: only the simulator asks)."""
-        from fpc_verify.model.plane import wall_rotation
-
-        return wall_rotation(self)
-
 
 def _diag(tab: Table, name: str, m: int, positive=True, default=None):
     if default is not None and not tab.has(name):
@@ -155,26 +145,20 @@ def _gains(tab: Table, m: int) -> Gains:
         for t, d in (("P", "sigma_s"), ("F", "sigma_s"), ("D", "sigma_h"), ("E", "sigma_s"))
     }
     vals = {k: _diag(tab, k, m) for k in GAIN_KEYS if not k.startswith("L_")}
-    lin = {}
     for t in "PFDE":
         key = f"L_{t}"
-        if kinds[t] == "sigma_s":
-            L = _diag(tab, key, m)
-            for j, (lj, Mj) in enumerate(zip(L, vals[f"M_{t}"], strict=True)):
-                if not lj < Mj:
-                    raise InputError(
-                        tab.source,
-                        f"{tab.key(key)}[{j}]",
-                        f"sigma_s (45)-(46) needs 0 < L < M, got L = {lj:g}, M = {Mj:g}",
-                    )
-            lin[key] = L
-        else:
-            if tab.has(key):
-                raise tab.error(
-                    key, f"given, but term {t} uses sigma_h (44), whose linear range is M"
+        if kinds[t] == "sigma_h" and tab.has(key):
+            raise tab.error(key, f"given, but term {t} uses sigma_h (44), whose linear range is M")
+        vals[key] = _diag(tab, key, m) if kinds[t] == "sigma_s" else None
+        # no L for sigma_h; for sigma_s, L and M both have m entries
+        for j, (lj, Mj) in enumerate(zip(vals[key] or (), vals[f"M_{t}"], strict=False)):
+            if not lj < Mj:
+                raise InputError(
+                    tab.source,
+                    f"{tab.key(key)}[{j}]",
+                    f"sigma_s (45)-(46) needs 0 < L < M, got L = {lj:g}, M = {Mj:g}",
                 )
-            lin[key] = None
-    return Gains(**vals, **lin, saturation=kinds)
+    return Gains(**vals, saturation=kinds)
 
 
 def _environment(tab: Table, m: int) -> Environment:
@@ -315,8 +299,9 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
         sen.number("force_noise_N", 0.0, nonneg=True),
         seed,
     )
-    # The model must be finite and real where the tool evaluates it: on the box and at q(0).
-    check_finite_on_box(robot, box, extra=[q0])
+    # The model must be finite and real where the tool evaluates it: on the box and at q(0)
+    # (the points in radians, an error shows them in degrees).
+    check_finite_at(robot, box_points(box, [q0]), unit="deg")
 
     return Scenario(
         name=meta.string("name"),

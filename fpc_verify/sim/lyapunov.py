@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from fpc_verify.model.plane import wall_rotation
 from fpc_verify.model.saturation_forms import numpy_sigma, scalar_sigma
 
 
@@ -193,7 +194,7 @@ def axes(sc, G: dict | None = None) -> list[Axis]:
             fd, xd = float(tg.f_d_eq1[j]), float(tg.x_d[j])
             out.append(Axis("spring", k, c, rows["K_F"][j], fd, rows["K_P"][j], xd, sF, sP, sE))
         return out
-    R = np.asarray(sc.wall_rotation(), dtype=float)
+    R = np.asarray(wall_rotation(sc), dtype=float)
     zd, fd = R @ np.asarray(tg.x_d, float), R @ np.asarray(tg.f_d_eq1, float)
     p = R @ np.asarray(env.point, float)
     for j, kind in enumerate(("free", "wall")):
@@ -206,7 +207,7 @@ def axes(sc, G: dict | None = None) -> list[Axis]:
 
 def frame_map(sc) -> np.ndarray:
     """R with z = R x: the identity for a spring, the wall frame's rows (t, n) for a plane."""
-    return np.asarray(sc.wall_rotation(), dtype=float)
+    return np.asarray(wall_rotation(sc), dtype=float)
 
 
 def storage(ax: list[Axis], z: np.ndarray, z_star) -> np.ndarray:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpc_verify.model.plane import wall_rotation
 from fpc_verify.model.saturation_forms import numpy_sigma, sigma_inverse  # noqa: F401 (re-export)
 from fpc_verify.model.scenario import Scenario
 from fpc_verify.paper.equilibrium import numeric
@@ -161,7 +162,7 @@ def _wall_equilibrium(sc: Scenario, g: dict[str, np.ndarray]) -> Equilibrium:
             "(|s_F(K_F f_bar)| reaches M_P on a wall-frame axis)",
         )
     x, fe, contact, note, _ = sol
-    fz = np.asarray(sc.wall_rotation()) @ np.asarray(fe)
+    fz = np.asarray(wall_rotation(sc)) @ np.asarray(fe)
     kind = sc.gains.saturation["E"]
     lin = bool(np.all(np.abs(fz) <= (g["M_E"] if kind == "sigma_h" else g["L_E"])))
     return Equilibrium(True, x, fe, contact, lin, note)

@@ -14,6 +14,7 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from fpc_verify.model.plane import wall_rotation
 from fpc_verify.model.scenario import Scenario
 from fpc_verify.model.symbolic import NumericModel
 from fpc_verify.sim.metrics import sigma
@@ -73,7 +74,7 @@ def reference_run(
     F = num.F(np.zeros(n))
     # the controller's frame: z = R x (wall) or x itself (world; no product with the identity)
     wall = sc.frame == "wall"
-    R = np.asarray(sc.wall_rotation(), dtype=float)
+    R = np.asarray(wall_rotation(sc), dtype=float)
     x_d, f_d = np.asarray(sc.targets.x_d), np.asarray(sc.targets.f_d_eq1)
     if wall:
         x_d, f_d = R @ x_d, R @ f_d  # z_d = R x_d, f_dz = R f_d

@@ -19,7 +19,7 @@ Modelling choices (each names the equation it implements; see ``docs/simulation.
 * Backward difference: v_k = (x_k - x_{k-1}) / T_s, v_0 = 0.
 * g_x = J^-T g (3) at the measured q; u = J^T u_x (Assumption 4); no computation delay.
 * ``frame = "wall"`` (Proposition 1''): (7), (9), (10) act on z = R x with R =
-  ``scenario.wall_rotation()`` (rows t, n), the measured force R f, targets z_d = R x_d and
+  ``wall_rotation(scenario)`` (rows t, n), the measured force R f, targets z_d = R x_d and
   f_dz = R f_d, gains per wall-frame axis; u_x = R^T u_z + g_x. The world frame never multiplies
   by the identity: its runs are bit for bit those of the paper's (7). ``velocity``/``v_bd`` and
   ``theta0`` are in the controller's frame.
@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fpc_verify.errors import InputError
+from fpc_verify.model.plane import wall_rotation
 from fpc_verify.model.robot import Robot
 from fpc_verify.model.scenario import Gains, Scenario
 from fpc_verify.sim import codegen
@@ -176,11 +177,11 @@ def _kinds(g: Gains) -> tuple[int, int, int, int]:
 
 
 def frame_targets(sc: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(R, z_d, f_dz) of the controller's frame: R = ``sc.wall_rotation()`` (rows t, n),
+    """(R, z_d, f_dz) of the controller's frame: R = ``wall_rotation(sc)`` (rows t, n),
     z_d = R x_d, f_dz = R f_d (f_d as ``targets.f_d_eq1``). World frame: the identity and the
     targets themselves (copied, never multiplied, so that loop is exactly the paper's (7))."""
     x_d, f_d = np.asarray(sc.targets.x_d, float), np.asarray(sc.targets.f_d_eq1, float)
-    R = np.asarray(sc.wall_rotation(), dtype=float)
+    R = np.asarray(wall_rotation(sc), dtype=float)
     if sc.frame != "wall":
         return R, x_d.copy(), f_d.copy()
     return R, R @ x_d, R @ f_d
