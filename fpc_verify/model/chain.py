@@ -313,10 +313,13 @@ def refuse_pitch_singularity(robot, box, source: str) -> None:
         )
 
 
-def chain_parts(form: str, top, urdf, q, types, symbols, values):
+def chain_parts(form: str, top, urdf, q, types, symbols, parameters):
     """x, H, g, F, T, task names, the chain's constant angles (as parameters) and cos^2(pitch)
-    (or None) of a robot file in the DH or URDF form; ``urdf`` is (its table, its joints)."""
+    (or None) of a robot file in the DH or URDF form; ``urdf`` is (its table, its joints),
+    ``parameters`` the file's :class:`~fpc_verify.model.robot.Parameter` list."""
     from fpc_verify.model.robot import Parameter
+
+    values = {p.symbol: p.value for p in parameters}
 
     if form == "dh":
         from fpc_verify.model.dh import dh_model

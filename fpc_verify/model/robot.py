@@ -105,18 +105,6 @@ class Robot:
         return replace(self, parameters=(), T=T, **subbed)
 
 
-def _name_list(tab: Table, key: str) -> list[str]:
-    names = tab.list(key)
-    if not names:
-        raise tab.error(key, "must not be empty")
-    for i, nm in enumerate(names):
-        if not isinstance(nm, str) or not nm.isidentifier() or nm in RESERVED:
-            raise InputError(tab.source, f"{tab.key(key)}[{i}]", f"not a valid name: {nm!r}")
-    if len(set(names)) != len(names):
-        raise tab.error(key, "names repeat")
-    return names
-
-
 def _parameters(top: Table, taken: set[str]) -> list[Parameter]:
     tab = top.table("parameters", default={})
     params = []
@@ -232,7 +220,14 @@ def load_robot(path: str | Path) -> Robot:
     else:
         joints = top.table("joints")
         joints.unknown_keys({"names", "types"})
-        names = _name_list(joints, "names")
+        names = joints.list("names")
+        if not names:
+            raise joints.error("names", "must not be empty")
+        for i, nm in enumerate(names):
+            if not isinstance(nm, str) or not nm.isidentifier() or nm in RESERVED:
+                raise InputError(source, f"joints.names[{i}]", f"not a valid name: {nm!r}")
+        if len(set(names)) != len(names):
+            raise joints.error("names", "names repeat")
         types = joints.list("types", len(names), default=["revolute"] * len(names))
         for i, t in enumerate(types):
             if t not in ("revolute", "prismatic"):
@@ -241,7 +236,6 @@ def load_robot(path: str | Path) -> Robot:
     qd = tuple(sp.Symbol(f"{nm}_dot", real=True) for nm in names)  # the velocity of q1: q1_dot
     params = _parameters(top, {s.name for s in q + qd})
     symbols = {p.symbol.name: p.symbol for p in params} | {s.name: s for s in q}
-    values = {p.symbol: p.value for p in params}
     n = len(q)
     C_given, pitch_cos2 = None, None
 
@@ -267,7 +261,7 @@ def load_robot(path: str | Path) -> Robot:
     else:  # a serial chain (DH or URDF): model/chain.py, loaded only for such robots
         from fpc_verify.model.chain import chain_parts
 
-        parts = chain_parts(form, top, urdf, q, types, symbols, values)
+        parts = chain_parts(form, top, urdf, q, types, symbols, params)
         x, H, g, F, T, task_names, phases, pitch_cos2 = parts
         params += phases
 
