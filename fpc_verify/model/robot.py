@@ -166,8 +166,7 @@ def _square(tab: Table, key: str, n: int, symbols, symmetric: bool) -> sp.Matrix
 
 def _limits(tab: Table, n: int, types) -> tuple[sp.Expr, ...]:
     """Torque (N m) or, for a prismatic joint, force (N) limits; ``unit`` one or one per joint."""
-    lim = tab.table("torque_limits")
-    lim.unknown_keys({"values", "unit"})
+    lim = tab.table("torque_limits", keys={"values", "unit"})
     unit = lim.get("unit", None)
     if not isinstance(unit, list) and "prismatic" in types and "revolute" in types:
         raise lim.error("unit", 'mixed joints: give one unit per joint, e.g. ["N*m", "N"]')
@@ -205,8 +204,7 @@ def load_robot(path: str | Path) -> Robot:
     top.unknown_keys(
         {"robot", "joints", "parameters", "kinematics", "dynamics", "dh", "urdf", "notes"}
     )
-    meta = top.table("robot")
-    meta.unknown_keys({"name", "form", "description"})
+    meta = top.table("robot", keys={"name", "form", "description"})
     form = meta.string("form", choices=("explicit", "dh", "urdf"))
     notes = top.get("notes", [])
     if not isinstance(notes, list) or not all(isinstance(s, str) for s in notes):
@@ -218,8 +216,7 @@ def load_robot(path: str | Path) -> Robot:
         urdf = urdf_joints(top, Path(path).parent)
         names, types = urdf[1].names, urdf[1].types
     else:
-        joints = top.table("joints")
-        joints.unknown_keys({"names", "types"})
+        joints = top.table("joints", keys={"names", "types"})
         names = joints.list("names")
         if not names:
             raise joints.error("names", "must not be empty")
@@ -240,12 +237,10 @@ def load_robot(path: str | Path) -> Robot:
     C_given, pitch_cos2 = None, None
 
     if form == "explicit":
-        kin = top.table("kinematics")
-        kin.unknown_keys({"x", "names"})
+        kin = top.table("kinematics", keys={"x", "names"})
         x = _vector(kin, "x", None, symbols)
         task_names = kin.list("names", x.shape[0], default=[f"x{i + 1}" for i in range(len(x))])
-        dyn = top.table("dynamics")
-        dyn.unknown_keys({"H", "g", "U", "friction", "torque_limits", "C"})
+        dyn = top.table("dynamics", keys={"H", "g", "U", "friction", "torque_limits", "C"})
         H = _square(dyn, "H", n, symbols, symmetric=True)
         if dyn.has("g") == dyn.has("U"):
             raise dyn.error("g", "give exactly one of g (vector) or U (potential energy)")

@@ -138,8 +138,7 @@ def _diag(tab: Table, name: str, m: int, positive=True, default=None):
 
 def _gains(tab: Table, m: int) -> Gains:
     tab.unknown_keys({*GAIN_KEYS, "saturation"})
-    sat = tab.table("saturation", default={})
-    sat.unknown_keys({"P", "F", "D", "E"})
+    sat = tab.table("saturation", default={}, keys={"P", "F", "D", "E"})
     kinds = {
         t: sat.string(t, default=d, choices=SATURATIONS)
         for t, d in (("P", "sigma_s"), ("F", "sigma_s"), ("D", "sigma_h"), ("E", "sigma_s"))
@@ -213,8 +212,7 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
             "controller",
         }
     )
-    meta = top.table("scenario")
-    meta.unknown_keys({"name", "robot", "description"})
+    meta = top.table("scenario", keys={"name", "robot", "description"})
     robot_path = path.parent / meta.string("robot")
     robot = load_robot(robot_path)
     m = robot.m
@@ -225,8 +223,7 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
         data["workspace"] = parse_workspace(workspace, joints, robot.types)
         top = Table(data, source)
 
-    ctl = top.table("controller", default={})
-    ctl.unknown_keys({"frame"})
+    ctl = top.table("controller", default={}, keys={"frame"})
     frame = ctl.string("frame", default="world", choices=FRAMES)
     if frame == "wall":  # gains by axis name, a plane, m = 2: model/plane.py
         from fpc_verify.model.plane import wall_gains_and_environment
@@ -236,22 +233,19 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
         gains = _gains(top.table("gains"), m)
         env = _environment(top.table("environment"), m)
 
-    tg = top.table("targets")
-    tg.unknown_keys({"x_d", "f_d", "force_convention"})
+    tg = top.table("targets", keys={"x_d", "f_d", "force_convention"})
     targets = Targets(
         tuple(tg.numbers("x_d", m)),
         tuple(tg.numbers("f_d", m)),
         tg.string("force_convention", choices=FORCE_CONVENTIONS),
     )
 
-    ini = top.table("initial")
-    ini.unknown_keys({"q", "unit"})
+    ini = top.table("initial", keys={"q", "unit"})
     # per joint: an angle unit for revolute, a length unit for prismatic joints (model/units.py)
     facs = joint_factors(ini.get("unit"), robot.types, joints, source, ini.key("unit"))
     q0 = tuple(v * float(f) for v, f in zip(ini.numbers("q", robot.n), facs, strict=True))
 
-    ws = top.table("workspace")
-    ws.unknown_keys({"unit", *joints})
+    ws = top.table("workspace", keys={"unit", *joints})
     wfacs = joint_factors(ws.get("unit"), robot.types, joints, source, ws.key("unit"))
     box = []
     for j, wf in zip(joints, wfacs, strict=True):
@@ -264,8 +258,7 @@ def _validate(data: dict, source: str, path: Path, workspace: str | None) -> Sce
 
         refuse_pitch_singularity(robot, box, source)
 
-    sim = top.table("simulation")
-    sim.unknown_keys({"sample_time", "duration", "substeps", "unit"})
+    sim = top.table("simulation", keys={"sample_time", "duration", "substeps", "unit"})
     tfac = float(unit_factor(sim.get("unit", "s"), source, sim.key("unit")))
     sample_time = sim.number("sample_time", positive=True) * tfac
     duration = sim.number("duration", positive=True) * tfac

@@ -56,11 +56,15 @@ class Table:
             raise self.error(name, "missing field")
         return self.data.get(name, default)
 
-    def table(self, name: str, default: Any = _MISSING) -> Table:
+    def table(self, name: str, default: Any = _MISSING, keys: set[str] | None = None) -> Table:
+        """The sub-table ``name``; with ``keys``, a key it has beyond those is an error."""
         value = self.get(name, {} if default is not _MISSING else _MISSING)
         if not isinstance(value, Mapping):
             raise self.error(name, "expected a table")
-        return Table(value, self.source, self.key(name))
+        tab = Table(value, self.source, self.key(name))
+        if keys is not None:
+            tab.unknown_keys(keys)
+        return tab
 
     def string(self, name: str, default: Any = _MISSING, choices=None) -> str:
         value = self.get(name, default)
