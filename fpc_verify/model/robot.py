@@ -114,8 +114,7 @@ def _parameters(top: Table, taken: set[str]) -> list[Parameter]:
             raise InputError(tab.source, key, "name is reserved or clashes with a joint name")
         if not isinstance(spec, dict):
             raise InputError(tab.source, key, 'expected a table like {value = 0.35, unit = "m"}')
-        ptab = Table(spec, tab.source, key)
-        ptab.unknown_keys({"value", "unit", "note"})
+        ptab = tab.table(name, keys={"value", "unit", "note"})
         value = parse_expr(ptab.number("value"), {}, tab.source, ptab.key("value"))
         factor = unit_factor(ptab.get("unit", None), tab.source, ptab.key("unit"))
         params.append(
