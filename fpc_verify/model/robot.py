@@ -28,7 +28,7 @@ import sympy as sp
 from fpc_verify.errors import InputError
 from fpc_verify.model.expr import parse_expr
 from fpc_verify.model.tomlio import Table, read_toml
-from fpc_verify.model.units import unit_factor
+from fpc_verify.model.units import per_joint, unit_factor
 
 RESERVED = {"pi", "t"}
 
@@ -59,8 +59,8 @@ class Robot:
         Torque limits T_i of Assumption 1, in N m (exact rationals).
     C_given
         A Coriolis matrix copied from a source, if the file has one: compared, never used.
-    joint_types
-        ``"revolute"`` or ``"prismatic"`` per joint (empty: all revolute).
+    types
+        ``"revolute"`` (q in rad) or ``"prismatic"`` (q in m), one per joint.
     pitch_cos2
         With a ZYX ``pitch`` task coordinate: cos(pitch)^2 as a function of q, zero at the
         representation singularity (pitch = +/-90 deg), which is refused like det J = 0.
@@ -80,17 +80,12 @@ class Robot:
     C_given: sp.Matrix | None = None
     task_names: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default=())
-    joint_types: tuple[str, ...] = ()
+    types: tuple[str, ...] = ()
     pitch_cos2: sp.Expr | None = None
 
     @property
     def n(self) -> int:
         return len(self.q)
-
-    @property
-    def types(self) -> tuple[str, ...]:
-        """Joint types, one per joint: ``"revolute"`` (q in rad) or ``"prismatic"`` (q in m)."""
-        return self.joint_types or ("revolute",) * self.n
 
     @property
     def m(self) -> int:
@@ -110,22 +105,6 @@ class Robot:
         return replace(self, parameters=(), T=T, **subbed)
 
 
-def velocity_name(joint: str) -> str:
-    return f"{joint}_dot"
-
-
-def _name_list(tab: Table, key: str) -> list[str]:
-    names = tab.list(key)
-    if not names:
-        raise tab.error(key, "must not be empty")
-    for i, nm in enumerate(names):
-        if not isinstance(nm, str) or not nm.isidentifier() or nm in RESERVED:
-            raise InputError(tab.source, f"{tab.key(key)}[{i}]", f"not a valid name: {nm!r}")
-    if len(set(names)) != len(names):
-        raise tab.error(key, "names repeat")
-    return names
-
-
 def _parameters(top: Table, taken: set[str]) -> list[Parameter]:
     tab = top.table("parameters", default={})
     params = []
@@ -135,8 +114,7 @@ def _parameters(top: Table, taken: set[str]) -> list[Parameter]:
             raise InputError(tab.source, key, "name is reserved or clashes with a joint name")
         if not isinstance(spec, dict):
             raise InputError(tab.source, key, 'expected a table like {value = 0.35, unit = "m"}')
-        ptab = Table(spec, tab.source, key)
-        ptab.unknown_keys({"value", "unit", "note"})
+        ptab = tab.table(name, keys={"value", "unit", "note"})
         value = parse_expr(ptab.number("value"), {}, tab.source, ptab.key("value"))
         factor = unit_factor(ptab.get("unit", None), tab.source, ptab.key("unit"))
         params.append(
@@ -185,21 +163,14 @@ def _square(tab: Table, key: str, n: int, symbols, symmetric: bool) -> sp.Matrix
     return M
 
 
-def _limits(tab: Table, n: int, types=None) -> tuple[sp.Expr, ...]:
+def _limits(tab: Table, n: int, types) -> tuple[sp.Expr, ...]:
     """Torque (N m) or, for a prismatic joint, force (N) limits; ``unit`` one or one per joint."""
-    lim = tab.table("torque_limits")
-    lim.unknown_keys({"values", "unit"})
+    lim = tab.table("torque_limits", keys={"values", "unit"})
     unit = lim.get("unit", None)
-    if isinstance(unit, list):
-        if len(unit) != n:
-            raise lim.error("unit", f"wrong shape: expected {n} units, got {len(unit)}")
-        factors = [
-            unit_factor(u, tab.source, f"{lim.key('unit')}[{i}]") for i, u in enumerate(unit)
-        ]
-    else:
-        if types is not None and "prismatic" in types and "revolute" in types:
-            raise lim.error("unit", 'mixed joints: give one unit per joint, e.g. ["N*m", "N"]')
-        factors = [unit_factor(unit, tab.source, lim.key("unit"))] * n
+    if not isinstance(unit, list) and "prismatic" in types and "revolute" in types:
+        raise lim.error("unit", 'mixed joints: give one unit per joint, e.g. ["N*m", "N"]')
+    units, keys = per_joint(unit, n, tab.source, lim.key("unit"))
+    factors = [unit_factor(u, tab.source, key) for u, key in zip(units, keys, strict=True)]
     vals = lim.numbers("values", n, positive=True)
     return tuple(sp.Rational(repr(v)) * f for v, f in zip(vals, factors, strict=True))
 
@@ -232,8 +203,7 @@ def load_robot(path: str | Path) -> Robot:
     top.unknown_keys(
         {"robot", "joints", "parameters", "kinematics", "dynamics", "dh", "urdf", "notes"}
     )
-    meta = top.table("robot")
-    meta.unknown_keys({"name", "form", "description"})
+    meta = top.table("robot", keys={"name", "form", "description"})
     form = meta.string("form", choices=("explicit", "dh", "urdf"))
     notes = top.get("notes", [])
     if not isinstance(notes, list) or not all(isinstance(s, str) for s in notes):
@@ -245,28 +215,31 @@ def load_robot(path: str | Path) -> Robot:
         urdf = urdf_joints(top, Path(path).parent)
         names, types = urdf[1].names, urdf[1].types
     else:
-        joints = top.table("joints")
-        joints.unknown_keys({"names", "types"})
-        names = _name_list(joints, "names")
+        joints = top.table("joints", keys={"names", "types"})
+        names = joints.list("names")
+        if not names:
+            raise joints.error("names", "must not be empty")
+        for i, nm in enumerate(names):
+            if not isinstance(nm, str) or not nm.isidentifier() or nm in RESERVED:
+                raise InputError(source, f"joints.names[{i}]", f"not a valid name: {nm!r}")
+        if len(set(names)) != len(names):
+            raise joints.error("names", "names repeat")
         types = joints.list("types", len(names), default=["revolute"] * len(names))
         for i, t in enumerate(types):
             if t not in ("revolute", "prismatic"):
                 raise InputError(source, f"joints.types[{i}]", f"unknown joint type {t!r}")
     q = tuple(sp.Symbol(nm, real=True) for nm in names)
-    qd = tuple(sp.Symbol(velocity_name(nm), real=True) for nm in names)
-    params = _parameters(top, set(names) | {velocity_name(nm) for nm in names})
+    qd = tuple(sp.Symbol(f"{nm}_dot", real=True) for nm in names)  # the velocity of q1: q1_dot
+    params = _parameters(top, {s.name for s in q + qd})
     symbols = {p.symbol.name: p.symbol for p in params} | {s.name: s for s in q}
-    values = {p.symbol: p.value for p in params}
     n = len(q)
     C_given, pitch_cos2 = None, None
 
     if form == "explicit":
-        kin = top.table("kinematics")
-        kin.unknown_keys({"x", "names"})
+        kin = top.table("kinematics", keys={"x", "names"})
         x = _vector(kin, "x", None, symbols)
         task_names = kin.list("names", x.shape[0], default=[f"x{i + 1}" for i in range(len(x))])
-        dyn = top.table("dynamics")
-        dyn.unknown_keys({"H", "g", "U", "friction", "torque_limits", "C"})
+        dyn = top.table("dynamics", keys={"H", "g", "U", "friction", "torque_limits", "C"})
         H = _square(dyn, "H", n, symbols, symmetric=True)
         if dyn.has("g") == dyn.has("U"):
             raise dyn.error("g", "give exactly one of g (vector) or U (potential energy)")
@@ -282,7 +255,7 @@ def load_robot(path: str | Path) -> Robot:
     else:  # a serial chain (DH or URDF): model/chain.py, loaded only for such robots
         from fpc_verify.model.chain import chain_parts
 
-        parts = chain_parts(form, top, urdf, q, types, symbols, values)
+        parts = chain_parts(form, top, urdf, q, types, symbols, params)
         x, H, g, F, T, task_names, phases, pitch_cos2 = parts
         params += phases
 
@@ -301,7 +274,7 @@ def load_robot(path: str | Path) -> Robot:
         C_given=C_given,
         task_names=tuple(task_names),
         notes=tuple(notes),
-        joint_types=tuple(types),
+        types=tuple(types),
         pitch_cos2=pitch_cos2,
     )
     from fpc_verify.model.finite import check_substituted  # issue 14: finite with the values
