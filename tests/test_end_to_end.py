@@ -9,7 +9,7 @@ import pytest
 
 from fpc_verify.kernel.status import CITED, NOT_REFUTED, PROVED, REFUTED
 from fpc_verify.model.scenario import load_scenario
-from fpc_verify.paper.end_to_end import evaluate
+from fpc_verify.paper.end_to_end_search import evaluate
 from tests.conftest import ROBOTS
 
 NEAR_Q_STAR = np.deg2rad([68.6, -55.1])  # the wall-frame equilibrium of the SCARA experiment

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from fpc_verify.certify import CERTIFIED, certify
 from fpc_verify.kernel.status import CITED, PROVED
 from fpc_verify.model.scenario import load_scenario
-from fpc_verify.paper.end_to_end import evaluate
+from fpc_verify.paper.end_to_end_search import evaluate
 from fpc_verify.search import workspace_constants
 from fpc_verify.search.repairs import propose
 from fpc_verify.search.repairs_e2e import (

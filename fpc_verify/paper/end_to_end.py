@@ -97,15 +97,7 @@ def _q_star_given(sc, x_star, witness):
 
 
 def evaluate(
-    sc,
-    frame: str,
-    u_M_lower,
-    q_guess=None,
-    obstruction_starts: int = 7,
-    *,
-    det_J: tuple[str, str] | None = None,
-    witness: dict | None = None,
-    search: bool = True,
+    sc, frame: str, u_M_lower, det_J: tuple[str, str], witness: dict | None = None, search=None
 ) -> EndToEnd:
     """Check the regional statement of Proposition 1' (``frame="spring"``) or 1''
     (``frame="wall"``, gains read per wall-frame axis) for scenario ``sc``.
@@ -115,12 +107,15 @@ def evaluate(
     u_M_lower
         A sound lower bound of u_M (41), ``(lower, upper)``, or None (then (41) is undecided).
     det_J
-        ``(status, evidence)`` of "det J != 0 on W" when already decided (the certificate's
-        proved detJ_min); else it is proved here by subdivision.
+        ``(status, evidence)`` of "det J != 0 on W": the certificate's proved detJ_min, or
+        :func:`fpc_verify.paper.end_to_end_search.det_nonzero` (subdivision).
     witness
-        A stored ``{"q_center", "q_radius"}``: q* is then only re-checked by Krawczyk there.
+        A stored ``{"q_center", "q_radius"}``: q* is only re-checked by Krawczyk there.
     search
-        False: no Newton for q* (needs ``witness``) and no search for obstructions.
+        None: nothing is searched (recheck). Else a
+        :class:`fpc_verify.paper.end_to_end_search.Search` (certify): q* by Newton in place of
+        ``witness``, and the obstructions. :func:`fpc_verify.paper.end_to_end_search.evaluate`
+        is the searching call.
     """
     sid = "1''" if frame == "wall" else "1'"
     W = list(sc.workspace)
@@ -137,10 +132,6 @@ def evaluate(
         st41, ev41, lhs_41, u_lo = check_41(sc.gains, sc.m, u_M_lower)
         checks["(41)"] = st41
         ev.append(ev41)
-        if det_J is None:  # not decided by the certificate: proved here by subdivision
-            from fpc_verify.paper.end_to_end_search import det_nonzero
-
-            det_J = det_nonzero(sc.robot, W)
         st, why = det_J
         checks["det J != 0 on W"] = st
         ev.append(f"det J on W: {st}: {why}")
@@ -153,11 +144,7 @@ def evaluate(
             )  # fmt: skip
         checks["z*"] = PROVED
         x_star = [sum((R[k][i] * zs[k] for k in range(sc.m)), arb(0)) for i in range(sc.m)]
-        found = None if witness is None else _q_star_given(sc, x_star, witness)
-        if witness is None and search:
-            from fpc_verify.paper.end_to_end_search import q_star_search
-
-            found = q_star_search(sc, x_star, q_guess)
+        found = search.q_star(sc, x_star) if search else _q_star_given(sc, x_star, witness)
         inside = False
         if found is not None:
             q_t, rad = found
@@ -180,13 +167,9 @@ def evaluate(
             f"({', '.join(f'{np.rad2deg(v):.4g}' for v in level['where_rad'])}) deg on "
             f"{level['face']})"
         )
-        obstructions = ()
-        if not below and search:  # untrusted: printed as reasons, never a verdict
-            from fpc_verify.paper.end_to_end_search import obstructions_of
-
-            obstructions = obstructions_of(
-                sc, axes, R, z_pt, zs, W, q_star, q_guess, V0, obstruction_starts
-            )
+        obstructions = ()  # untrusted search output: printed as reasons, never a verdict
+        if not below and search:
+            obstructions = search.obstructions(sc, axes, R, z_pt, zs, W, q_star, V0)
     good = all(checks[k] == PROVED for k in checks)
     # A failed sufficient condition is no counterexample: the statement is then not proved.
     status = CITED if good else NOT_REFUTED

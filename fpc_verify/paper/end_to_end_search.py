@@ -2,13 +2,45 @@
 
 q* by Newton then Krawczyk, det J != 0 on W by subdivision when the certificate has not proved
 it, and the obstructions (critical points of the storage below V(0)): untrusted output that is
-printed as reasons and never decides a verdict. Imported by
-:func:`fpc_verify.paper.end_to_end.evaluate` only when it searches.
+printed as reasons and never decides a verdict. :func:`evaluate` is the searching end-to-end
+check; :func:`fpc_verify.paper.end_to_end.evaluate` alone re-verifies stored witnesses.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import sympy as sp
+
+
+def evaluate(sc, frame: str, u_M_lower, q_guess=None, obstruction_starts: int = 7, *, det_J=None):
+    """:func:`fpc_verify.paper.end_to_end.evaluate` with the searches: det J != 0 on W by
+    subdivision unless ``det_J`` is given, q* by Newton from ``q_guess`` (else q(0), the centre
+    of W), and the obstructions from a grid of ``obstruction_starts`` starts per joint."""
+    from flint import ctx
+
+    from fpc_verify.paper import end_to_end
+
+    if det_J is None:
+        with ctx.workprec(end_to_end.PREC):
+            det_J = det_nonzero(sc.robot, list(sc.workspace))
+    return end_to_end.evaluate(
+        sc, frame, u_M_lower, det_J, search=Search(q_guess, obstruction_starts)
+    )
+
+
+@dataclass(frozen=True)
+class Search:
+    """The searches :func:`fpc_verify.paper.end_to_end.evaluate` runs in certify mode."""
+
+    q_guess: object = None
+    starts: int = 7
+
+    def q_star(self, sc, x_star):
+        return q_star_search(sc, x_star, self.q_guess)
+
+    def obstructions(self, sc, axes, R, z_pt, zs, W, q_star, V0) -> tuple[dict, ...]:
+        return obstructions_of(sc, axes, R, z_pt, zs, W, q_star, self.q_guess, V0, self.starts)
 
 
 def det_nonzero(robot, box) -> tuple[str, str]:

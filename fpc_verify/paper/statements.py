@@ -151,11 +151,12 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
         return entry(sid, NOT_CERTIFIED, NOT_REFUTED, TITLES[sid], pre, [], ASSUMPTIONS[sid])
     w = cert.condition("W")
     det_J = (w.status, w.evidence) if w is not None else (NOT_REFUTED, "W not evaluated")
-    if given is None:
-        r = evaluate(scenario, frame, sound_u_M(cert), det_J=det_J)
-    else:
-        wit = given.get("witness") if isinstance(given, dict) else None
-        r = evaluate(scenario, frame, sound_u_M(cert), det_J=det_J, witness=wit, search=False)
+    if given is None:  # certify: the searches (Newton for q*, obstructions)
+        from fpc_verify.paper.end_to_end_search import Search
+
+        r = evaluate(scenario, frame, sound_u_M(cert), det_J, search=Search())
+    else:  # recheck: the stored witness re-verified, nothing searched
+        r = evaluate(scenario, frame, sound_u_M(cert), det_J, given.get("witness"))
     ok = r.status == CITED and not pre
     numbers = {"V0_upper": r.V0_upper, "lhs_41": r.lhs_41, "u_M_lower": r.u_M_lower}
     if r.level:

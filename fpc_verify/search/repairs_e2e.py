@@ -230,7 +230,7 @@ def recertify(
     proved on the new box. ``disk``: reuse constants from the disk cache once the kernel
     re-checks them (:mod:`fpc_verify.cache`)."""
     from fpc_verify.certify import NOT_APPLICABLE, certify
-    from fpc_verify.paper.end_to_end import evaluate
+    from fpc_verify.paper.end_to_end_search import evaluate
 
     trial = same_robot(reload(sc, overrides), sc)
     plane = trial.environment.kind == "plane"
