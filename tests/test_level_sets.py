@@ -9,7 +9,7 @@ from flint import arb
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fpc_verify.kernel.arb import ball
+from fpc_verify.kernel.arb import ball, hi_float
 from fpc_verify.model.scenario import load_scenario
 from fpc_verify.paper.level_sets import (
     Axis,
@@ -17,13 +17,10 @@ from fpc_verify.paper.level_sets import (
     level_lower_bound,
     saturation,
     spring_axes,
-    storage_upper_bound,
     u_minus_ustar,
-    wall_axes,
-    wall_maps,
     world_maps,
 )
-from fpc_verify.paper.level_sets_wall import FreeAxis, WallAxis
+from fpc_verify.paper.level_sets_wall import FreeAxis, WallAxis, wall_axes, wall_frame, wall_maps
 from tests.conftest import ROBOTS
 
 SATS = [saturation("sigma_s", 0.9, 1.0), saturation("sigma_h", None, 0.5), Sat("identity")]
@@ -108,7 +105,7 @@ def test_a_larger_box_has_a_larger_level(spring):
 def test_spring_scenario_starts_below_its_level(spring):
     sc, axes, zb, zp, zs = spring
     lv = level_lower_bound(axes, zb, zp, zs, sc.workspace)
-    assert storage_upper_bound(axes, zp, zs, sc.q0, arb(0)) < lv["lower"]
+    assert hi_float(u_minus_ustar(axes, zp, zs, sc.q0)) < lv["lower"]
 
 
 def test_table4_in_the_wall_frame_starts_above_its_level():
@@ -119,7 +116,7 @@ def test_table4_in_the_wall_frame_starts_above_its_level():
     zb, zp = wall_maps(sc.robot, sc.environment.normal)
     zs = [ax.root(-5, 5) for ax in axes]
     lv = level_lower_bound(axes, zb, zp, zs, sc.workspace)
-    v0 = storage_upper_bound(axes, zp, zs, sc.q0, arb(0))
+    v0 = hi_float(u_minus_ustar(axes, zp, zs, sc.q0))
     assert lv["lower"] <= _boundary_min(axes, zp, zs, sc.workspace) + 1e-12
     assert v0 > 5 * lv["upper"]
 
@@ -130,7 +127,6 @@ def test_the_critical_point_search_finds_an_equilibrium_it_was_not_told_about():
     import dataclasses
 
     from fpc_verify.paper.equilibrium import _FloatKinematics
-    from fpc_verify.paper.level_sets import wall_frame
     from fpc_verify.search.obstructions import critical_points
 
     sc = load_scenario(ROBOTS / "scara_experiment.toml")

@@ -14,6 +14,7 @@ from flint import arb, ctx
 from fpc_verify.cli import main
 from fpc_verify.model.scenario import load_scenario
 from fpc_verify.paper import level_sets as ls
+from fpc_verify.paper import level_sets_wall as lw
 from fpc_verify.report.plots import lyapunov_figure
 from fpc_verify.sim import lyapunov as ly
 from fpc_verify.sim.simulate import simulate
@@ -51,7 +52,7 @@ def test_float_storage_matches_level_sets_balls_at_random_points(name, request):
     rng = np.random.default_rng(7)
     fl = ly.axes(sc)
     with ctx.workprec(128):
-        ba = ls.wall_axes(sc) if name == "wall" else ls.spring_axes(sc)
+        ba = lw.wall_axes(sc) if name == "wall" else ls.spring_axes(sc)
         zs_ball = [a.root(-50.0, 50.0) for a in ba]
         zs = [a.root() for a in fl]
         for z, zb in zip(zs, zs_ball, strict=True):
@@ -63,7 +64,7 @@ def test_float_storage_matches_level_sets_balls_at_random_points(name, request):
                 assert _close(float(fa.phi(r) - fa.phi(z)), float(ref.mid())), r
         # U(z(q)) - U* at random q in W against level_sets' upper enclosure
         z_box, z_pt = (
-            ls.wall_maps(sc.robot, sc.environment.normal)
+            lw.wall_maps(sc.robot, sc.environment.normal)
             if name == "wall"
             else ls.world_maps(sc.robot)
         )

@@ -122,9 +122,11 @@ def evaluate(
     ev, checks = [], {}
     with ctx.workprec(PREC):
         if frame == "wall":
-            axes = ls.wall_axes(sc)
-            z_box, z_pt = ls.wall_maps(sc.robot, sc.environment.normal)
-            R = ls.wall_frame(sc.environment.normal)
+            from fpc_verify.paper import level_sets_wall as lw
+
+            axes = lw.wall_axes(sc)
+            z_box, z_pt = lw.wall_maps(sc.robot, sc.environment.normal)
+            R = lw.wall_frame(sc.environment.normal)
         else:
             axes = ls.spring_axes(sc)
             z_box, z_pt = ls.world_maps(sc.robot)
@@ -156,8 +158,8 @@ def evaluate(
             "q*: Krawczyk box inside W" if inside else "q*: not enclosed inside W by Krawczyk"
         )
         # At rest the simulator starts the filter at theta_c(0) = -B xbar(0), so theta(0) = 0
-        # by (10) and W(theta(0)) = 0.
-        V0 = ls.storage_upper_bound(axes, z_pt, zs, sc.q0, arb(0))
+        # by (10) and W(theta(0)) = 0: V(0) = U(z(q0)) - U*.
+        V0 = hi_float(ls.u_minus_ustar(axes, z_pt, zs, sc.q0))
         level = ls.level_lower_bound(axes, z_box, z_pt, zs, W)
         below = V0 < level["lower"]
         checks["V(0) < l*(W)"] = PROVED if below else NOT_REFUTED

@@ -16,8 +16,9 @@ minimum at the root z_j*: over an interval its range is [Phi_j(clamp(z_j*)), max
 
 :func:`level_lower_bound` bounds l*(Q) = min over the boundary of Q of U(z(q)) - U* from below
 by branch and bound over the faces of the box (rigorous: every leaf's bound is an enclosure),
-and :func:`storage_upper_bound` bounds V(0) = U(z(q0)) - U* + W(theta0) from above at a start
-at rest. Together they decide the regional claim "V(0) < l*(Q)".
+and :func:`u_minus_ustar` bounds V(0) = U(z(q0)) - U* + W(theta0) from above at a start at rest
+(where W(theta0) = 0). Together they decide the regional claim "V(0) < l*(Q)". The wall and
+free axes of Proposition 1'' are in :mod:`fpc_verify.paper.level_sets_wall`.
 """
 
 from __future__ import annotations
@@ -239,11 +240,6 @@ def level_lower_bound(
     return {"lower": low, "upper": best_up, "where_rad": best_at, "face": best_face, "boxes": count}
 
 
-def storage_upper_bound(axes, z_of_point, z_star, q0, W_theta0: arb) -> float:
-    """An upper bound of V(0) = U(z(q0)) - U* + W(theta0) for a start at rest (qdot = 0)."""
-    return hi_float(u_minus_ustar(axes, z_of_point, z_star, q0) + W_theta0)
-
-
 # -- from a scenario ----------------------------------------------------------------------------
 
 
@@ -284,12 +280,3 @@ def world_maps(robot):
         return kin.x_box([a for a, _ in box], [b for _, b in box])
 
     return z_box, kin.x
-
-
-def __getattr__(name: str):
-    """The wall frame's pieces (:mod:`fpc_verify.paper.level_sets_wall`), loaded on first use."""
-    if name in ("wall_frame", "wall_axes", "wall_maps"):
-        from fpc_verify.paper import level_sets_wall
-
-        return getattr(level_sets_wall, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

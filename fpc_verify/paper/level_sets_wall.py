@@ -1,7 +1,7 @@
 """The wall frame of Proposition 1'': z = R x with R's rows (t, n), and the axes read in it.
 
-Only plane scenarios with ``controller.frame = "wall"`` need it; :mod:`fpc_verify.paper.level_sets`
-loads it on first use (``level_sets.wall_axes`` etc. still work).
+Only plane scenarios with ``controller.frame = "wall"`` need it; their callers
+(:func:`fpc_verify.paper.end_to_end.evaluate`) import it only then.
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ import heapq
 import math
 import time
 
-from flint import arb, ctx
+from flint import ctx
 
 from fpc_verify.kernel.status import PROVED
 
@@ -39,19 +39,21 @@ class Storage:
     """
 
     def __init__(self, sc, frame: str):
+        from fpc_verify.kernel.arb import hi_float
         from fpc_verify.paper import level_sets as ls
+        from fpc_verify.paper import level_sets_wall as lw
 
         with ctx.workprec(PREC):
             if frame == "wall":
-                self.axes = ls.wall_axes(sc)
-                self.z_box, self.z_pt = ls.wall_maps(sc.robot, sc.environment.normal)
+                self.axes = lw.wall_axes(sc)
+                self.z_box, self.z_pt = lw.wall_maps(sc.robot, sc.environment.normal)
             else:
                 self.axes = ls.spring_axes(sc)
                 self.z_box, self.z_pt = ls.world_maps(sc.robot)
             self.zs = [ax.root(-50.0, 50.0) for ax in self.axes]
             ok = all(z is not None for z in self.zs)
             self.V0 = (
-                ls.storage_upper_bound(self.axes, self.z_pt, self.zs, sc.q0, arb(0)) if ok else None
+                hi_float(ls.u_minus_ustar(self.axes, self.z_pt, self.zs, sc.q0)) if ok else None
             )
 
     def decide(

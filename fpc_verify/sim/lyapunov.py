@@ -304,11 +304,12 @@ def level_bounds(sc) -> tuple[float | None, float | None]:
     from flint import ctx
 
     from fpc_verify.paper import level_sets as ls
+    from fpc_verify.paper import level_sets_wall as lw
 
     with ctx.workprec(128):
         if statement(sc) == "1''":
-            a = ls.wall_axes(sc)
-            z_box, z_pt = ls.wall_maps(sc.robot, sc.environment.normal)
+            a = lw.wall_axes(sc)
+            z_box, z_pt = lw.wall_maps(sc.robot, sc.environment.normal)
         else:
             a = ls.spring_axes(sc)
             z_box, z_pt = ls.world_maps(sc.robot)
