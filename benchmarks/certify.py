@@ -34,8 +34,8 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from fpc_verify.certify import CERTIFIED, certify  # noqa: E402
+from fpc_verify.kernel.gsf import gsf_claims  # noqa: E402
 from fpc_verify.model.scenario import load_scenario  # noqa: E402
-from fpc_verify.paper.conditions import _shape_report  # noqa: E402
 from fpc_verify.paper.env_range import WorkspaceImage, force_law  # noqa: E402
 from fpc_verify.search import workspace_constants  # noqa: E402
 from fpc_verify.search.repairs import propose  # noqa: E402
@@ -57,7 +57,7 @@ def scenarios(only: list[str]) -> list[Path]:
 
 
 def run(path: Path, sound: bool, samples: int, repairs: bool) -> tuple[float, dict]:
-    _shape_report.cache_clear()  # each run pays its own saturation checks
+    gsf_claims.cache_clear()  # each run pays its own saturation checks
     t0 = time.perf_counter()
     sc = load_scenario(path)
     bounds = workspace_constants(sc.robot, sc.workspace, samples=samples, sound=sound)

@@ -47,12 +47,8 @@ class Condition:
         return dict(self.__dict__)
 
 
-CONSTANTS_OF = {
-    "(18)": ("mu_m", "mu_M", "k_c34", "f_m", "f_M"),
-    "(25)": ("f_m",),
-    "(25')": ("f_m",),
-    "(18')": ("mu_m", "mu_M", "k_c34", "f_m", "f_M"),
-}
+#: The constants (18) and (18') rest on ((25) and (25') on f_m alone).
+EPS_CONSTANTS = ("mu_m", "mu_M", "k_c34", "f_m", "f_M")
 
 
 def _f(a: arb | None, side: str) -> float | None:
@@ -97,37 +93,28 @@ def claim_condition(cid, title, result, claim: Claim, lhs=None, rhs=None):
     return Condition(cid, title, lhs, rhs, margin, margin, st == PROVED, st, claim.evidence, result)
 
 
-def _shape_report(kind: str, M, L):
-    """The kernel's verdicts (:mod:`fpc_verify.kernel.gsf`) on the saturation with the
-    scenario's own M and L: its name, ``gsf``, ``si``, ``ratio`` claims and the GSF."""
-    g = make_saturation(kind, M, L)
-    c = gsf_claims(g.expr, g.M, g.sigma_prime_M)
-    return g.name, c["gsf"], c["si"], g
-
-
-_shape_report.cache_clear = gsf_claims.cache_clear  # what benchmarks/certify.py resets
-
-
 def saturation_conditions(gains) -> list:
-    """SAT.F, SAT.P: SI-GSF; SAT.D: GSF (Proposition 1's requirements on s_F, s_P, s_D (7))."""
+    """SAT.F, SAT.P: SI-GSF; SAT.D: GSF (Proposition 1's requirements on s_F, s_P, s_D (7)),
+    from the kernel's verdicts (:mod:`fpc_verify.kernel.gsf`) on each saturation with the
+    scenario's own M and L."""
     out = []
     for term, need_si in (("F", True), ("P", True), ("D", False)):
         kind = gains.saturation[term]
         M, L = getattr(gains, f"M_{term}"), getattr(gains, f"L_{term}")
         claims = []
         for j in range(len(M)):
-            Lj = None if L is None or kind == "sigma_h" else L[j]
-            name, gsf_c, si_c, _ = _shape_report(kind, M[j], Lj)
-            parts = [gsf_c] + ([si_c] if need_si else [])
+            g = make_saturation(kind, M[j], None if L is None or kind == "sigma_h" else L[j])
+            c = gsf_claims(g.expr, g.M, g.sigma_prime_M)
+            parts = [c["gsf"]] + ([c["si"]] if need_si else [])
             c = conjunction(f"sigma_{term}{j + 1}", parts, "SI-GSF" if need_si else "GSF")
-            ev = f"{term}{j + 1}: {name}: " + "; ".join(f"{p.id} {p.status}" for p in parts)
+            ev = f"{term}{j + 1}: {g.name}: " + "; ".join(f"{p.id} {p.status}" for p in parts)
             claims.append(replace(c, evidence=ev))
-        c = conjunction(f"SAT.{term}", claims, f"s_{term} is {'an SI-GSF' if need_si else 'a GSF'}")
+        what = f"s_{term} is {'an SI-GSF' if need_si else 'a GSF'}"
+        c = conjunction(f"SAT.{term}", claims, what)
         bad = [x for x in claims if x.status != PROVED]
         ev = "; ".join(x.evidence for x in (bad or claims[:1]))
-        title = {"F": "s_F is an SI-GSF (7)", "P": "s_P is an SI-GSF (7)", "D": "s_D is a GSF (7)"}
         c = replace(c, evidence=f"{c.evidence} ({ev})")
-        out.append(claim_condition(f"SAT.{term}", title[term], "prop1", c))
+        out.append(claim_condition(f"SAT.{term}", f"{what} (7)", "prop1", c))
     return out
 
 
@@ -136,7 +123,7 @@ def kappa_condition(gains, kappa: float) -> tuple:
     refuted."""
     L = gains.L_D if gains.saturation["D"] == "sigma_s" else None
     sats = [
-        _shape_report(gains.saturation["D"], M, None if L is None else L[j])[3]
+        make_saturation(gains.saturation["D"], M, None if L is None else L[j])
         for j, M in enumerate(gains.M_D)
     ]
     q = lambda v: sp.Rational(repr(float(v)))  # noqa: E731
@@ -198,8 +185,7 @@ def _a3(scenario, fr):
     thr = list(lin)
     if env.force_bound is not None:
         thr = [min(a, b) for a, b in zip(thr, env.force_bound, strict=True)]
-    worst = min(range(len(thr)), key=lambda j: thr[j] - fr.upper[j])
-    j = worst
+    j = min(range(len(thr)), key=lambda i: thr[i] - fr.upper[i])  # the worst coordinate
     lin_j, sup_j = (ball(thr[j]), ball(thr[j])), (arb(fr.upper[j]), arb(fr.attained[j]))
     c = make("A3", "prop1", lin_j, sup_j, True, "")
     ev = (
@@ -233,7 +219,7 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
         f"beta_d = min a_j/b_j = {mid_float(bd):.6g}, kappa / f_m with f_m in "
         f"[{_f(fm_i, 'lo')}, {mid_float(fm_a):.6g}]"
     )
-    c25 = make("(25)", "prop1", (bd, bd), (r25_i, kappa / fm_a), ok(CONSTANTS_OF["(25)"]), ev25)
+    c25 = make("(25)", "prop1", (bd, bd), (r25_i, kappa / fm_a), ok(["f_m"]), ev25)
     if not c25.holds:  # the wording of a failure (lazily: a certificate that holds skips it)
         from fpc_verify.paper.statement_failed import hint_25
 
@@ -241,14 +227,14 @@ def conditions_for(scenario, bounds, iv, att, proved, Q_iv, Q_att, kappa, sdp, e
     conds.append(c25)
     r25p = (None if fm_i is None else kappa / (4 * fm_i), kappa / (4 * fm_a))
     ev = "needed and sufficient for Q(eps) > 0 at small eps (certify_sdp)"
-    conds.append(make("(25')", "prop1", (bd, bd), r25p, ok(CONSTANTS_OF["(25')"]), ev))
+    conds.append(make("(25')", "prop1", (bd, bd), r25p, ok(["f_m"]), ev))
     if env.kind == "spring":
         eps = (Q_iv.get("eps_M"), Q_att.get("eps_M"))
         ev = f"eps_M in [{_f(eps[0], 'lo')}, {_f(eps[0], 'hi')}] (sign set by eps_3, i.e. by (25))"
-        conds.append(make("(18)", "prop1", eps, zero, ok(CONSTANTS_OF["(18)"]), ev))
+        conds.append(make("(18)", "prop1", eps, zero, ok(EPS_CONSTANTS), ev))
         if sdp is not None:
             e, sup = sdp.eps, None if sdp.eps_sup is None else sdp.eps_sup.upper
-            holds = sdp.status == PROVED and ok(CONSTANTS_OF["(18')"])
+            holds = sdp.status == PROVED and ok(EPS_CONSTANTS)
             title = "(18'): single-matrix bounds proved at some eps > 0"
             conds.append(
                 Condition("(18')", title, e, 0.0, e, sup, holds, sdp.status, sdp.evidence, "prop1")
