@@ -214,10 +214,9 @@ def sdp_constants(Q: dict, C_sound: dict) -> dict | None:
     }
 
 
-def kappa_of(gains) -> tuple[arb, float]:
-    """kappa = max_j k_Dj (sufficient for (8) with sigma_h s_D), as ball and float."""
-    k = max(gains.K_D)
-    return ball(k), float(k)
+def kappa_of(gains) -> arb:
+    """kappa = max_j k_Dj (sufficient for (8) with sigma_h s_D), as a ball."""
+    return ball(max(gains.K_D))
 
 
 def certify(
@@ -250,7 +249,7 @@ def certify(
     with ctx.workprec(PREC):
         iv, att, proved = constant_balls(bounds)
         G = gain_balls(scenario)
-        kappa, _ = kappa_of(scenario.gains)
+        kappa = kappa_of(scenario.gains)
         Q_iv = derived(iv, G, kappa)  # a quantity is None when a constant it needs is unsound
         Q_att = derived(att, G, kappa)
         env = scenario.environment

@@ -40,5 +40,3 @@ CORRECTION_TABLE: tuple[tuple[str, tuple[str, ...], tuple[str, ...]], ...] = (
         ("SM.Q", "SM.small_eps", "SM.vdot"),
     ),
 )
-#: Printed step -> its correction (for tests and reports).
-CORRECTION_STEPS = {r[0]: c[0] for _, r, c in CORRECTION_TABLE if r}

@@ -10,7 +10,10 @@ certified verdict becomes ``not certified`` (the conditions use every correction
 from __future__ import annotations
 
 from fpc_verify.kernel.status import CITED, ERROR, PROVED, REFUTED
-from fpc_verify.paper.correction_table import CORRECTION_STEPS, CORRECTION_TABLE  # noqa: F401
+from fpc_verify.paper.correction_table import CORRECTION_TABLE
+
+#: Printed step -> its correction (for tests and reports; recheck does not need it).
+CORRECTION_STEPS = {r[0]: c[0] for _, r, c in CORRECTION_TABLE if r}
 
 
 def confirmed_corrections(results: dict | None = None) -> tuple[list[str], list[str]]:

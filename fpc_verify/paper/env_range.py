@@ -25,11 +25,6 @@ from fpc_verify.kernel.arb import PREC, ball, compile_arb, hi_float, interval, l
 from fpc_verify.model.robot import Robot
 
 
-def grid_size(n: int, budget: int = 4096) -> int:
-    """Sub-boxes per joint so that the grid has at most ``budget`` boxes."""
-    return max(1, int(budget ** (1.0 / n) + 1e-9))
-
-
 class BoxKinematics:
     """x(q) and J(q) of a robot in ball arithmetic (parameters substituted exactly)."""
 
@@ -94,7 +89,7 @@ class WorkspaceImage:
     def __init__(self, robot: Robot, box: tuple[tuple[float, float], ...], budget: int = 4096):
         self.kin = BoxKinematics(robot)
         self.box = tuple(tuple(map(float, b)) for b in box)
-        self.k = grid_size(robot.n, budget)
+        self.k = max(1, int(budget ** (1.0 / robot.n) + 1e-9))  # at most `budget` sub-boxes
 
     @cached_property
     def cells(self) -> list[tuple[list[float], list[arb], list[arb]]]:
@@ -146,14 +141,10 @@ def force_law(env) -> callable:
     at rest and the static closed loop is what (14) and (17) describe.
     """
     with ctx.workprec(PREC):  # constants at the certificate's precision (reproducible)
-        return _force_law(env)
+        if env.kind != "spring":
+            from fpc_verify.paper.plane import force_law as plane  # only a plane needs it
 
-
-def _force_law(env) -> callable:
-    if env.kind != "spring":
-        from fpc_verify.paper.plane import force_law as plane  # only a plane needs it
-
-        return plane(env)
-    ke = [ball(k) for k in env.K_e]
-    xe = [ball(v) for v in env.x_e]
+            return plane(env)
+        ke = [ball(k) for k in env.K_e]
+        xe = [ball(v) for v in env.x_e]
     return lambda x: [abs(k * (xj - e)) for k, xj, e in zip(ke, x, xe, strict=True)]

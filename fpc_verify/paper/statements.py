@@ -241,19 +241,14 @@ def attach_statements(cert, scenario, given: list | None = None) -> list[str]:
     return notes
 
 
-def comparable(statements, skip_local: bool = False) -> list | None:
+def comparable(statements: list, skip_local: bool = False) -> list:
     """The statements without search output (obstructions); with ``skip_local``, without the
-    ``local`` entry (when recheck cannot re-verify it: it is left out, and recheck says so)."""
-    if not isinstance(statements, list):
-        return statements
-    out = []
-    for s in statements:
-        if isinstance(s, dict):
-            if skip_local and s.get("id") == "local":
-                continue
-            s = {k: v for k, v in s.items() if k != "obstructions"}
-            if isinstance(s.get("reasons"), list):
-                # (a JSON value that is no string never prints as "obstruction...")
-                s["reasons"] = [r for r in s["reasons"] if not str(r).startswith(SEARCH_PREFIX)]
-        out.append(s)
-    return out
+    ``local`` entry (when recheck cannot re-verify it: it is left out, and recheck says so).
+    A stored list has passed the schema: entries are objects with an ``id`` and string
+    ``reasons``."""
+    return [
+        {k: v for k, v in s.items() if k != "obstructions"}
+        | {"reasons": [r for r in s["reasons"] if not r.startswith(SEARCH_PREFIX)]}
+        for s in statements
+        if not (skip_local and s["id"] == "local")
+    ]

@@ -215,7 +215,7 @@ def sound_u_M(trial, bounds) -> float | None:
         n = trial.robot.n
         if not all(proved.get(f"{b}{i + 1}") for b in ("B_g", "B_J") for i in range(n)):
             return None
-        u = derived(iv, gain_balls(trial), kappa_of(trial.gains)[0])["u_M"]
+        u = derived(iv, gain_balls(trial), kappa_of(trial.gains))["u_M"]
     return None if u is None else float(lo_float(u))
 
 
