@@ -128,25 +128,23 @@ MAX_DEPTH = 40
 SCHEMA_FILE = Path(__file__).with_name("certificate.schema.json")
 
 
-def _path(path) -> str:
-    from fpc_verify.recheck_errors import field_path  # only for a rejected file
-
-    return field_path(path)
-
-
 def _check_values(src: str, doc) -> None:
     """Depth and finiteness, iteratively (no recursion on hostile input)."""
     stack = [(doc, (), 0)]
     while stack:
         v, path, depth = stack.pop()
         if depth > MAX_DEPTH:
-            raise InputError(src, _path(path), f"nested deeper than {MAX_DEPTH} levels")
+            from fpc_verify.recheck_errors import field_path  # only for a rejected file
+
+            raise InputError(src, field_path(path), f"nested deeper than {MAX_DEPTH} levels")
         if isinstance(v, dict):
             stack += [(x, (*path, k), depth + 1) for k, x in v.items()]
         elif isinstance(v, list):
             stack += [(x, (*path, i), depth + 1) for i, x in enumerate(v)]
         elif isinstance(v, float) and not math.isfinite(v):
-            raise InputError(src, _path(path), "expected a finite number")
+            from fpc_verify.recheck_errors import field_path
+
+            raise InputError(src, field_path(path), "expected a finite number")
 
 
 def load(path: str | Path) -> dict:

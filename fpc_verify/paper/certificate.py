@@ -197,10 +197,6 @@ def derived(C: dict, G: SimpleNamespace, kappa: arb) -> dict[str, arb | None]:
     return out
 
 
-def _enc(a: arb | None) -> dict | None:
-    return None if a is None else Enclosure.of(a).to_dict()
-
-
 def sdp_constants(Q: dict, C_sound: dict) -> dict | None:
     """The worst-case ends (points) the single-matrix bounds need, or None if one is unknown."""
     need = {k: Q[k] for k in ("kappa", "beta_d", "beta_F", "beta_P", "beta_M")}
@@ -285,7 +281,7 @@ def certify(
         environment=env.kind,
         sound=sound,
         constants={k: (b if isinstance(b, dict) else b.to_dict()) for k, b in bounds.items()},
-        quantities={k: _enc(Q_iv[k]) for k in QUANTITY_KEYS},
+        quantities={k: None if v is None else Enclosure.of(v).to_dict() for k, v in Q_iv.items()},
         attained={k: (None if Q_att[k] is None else mid_float(Q_att[k])) for k in QUANTITY_KEYS},
         kappa_min=kappa_min,
         sdp=None if sdp is None else sdp.to_dict(),
@@ -313,11 +309,7 @@ def verdicts(conds: list[Condition], env_kind: str, sound: bool) -> tuple[str, s
     by = {c.id: c for c in conds}
     reasons = []
     proved = lambda cid: cid in by and by[cid].status == PROVED  # noqa: E731
-    na = [
-        cid
-        for cid in APPLICABILITY
-        if cid in by and by[cid].status != PROVED and by[cid].status != NOT_REFUTED
-    ]
+    na = [cid for cid in APPLICABILITY if cid in by and by[cid].status not in (PROVED, NOT_REFUTED)]
     paper_route = proved("(25)") and proved("(18)")
     sdp_route = proved("(25')") and proved("(18')")
     if na:

@@ -54,7 +54,6 @@ class EndToEnd:
     u_M_lower: float | None = None
     witness: dict | None = None  # {"q_center": [...], "q_radius": r}: the Krawczyk box of q*
     obstructions: tuple[dict, ...] = ()
-    cites: str = LASALLE
     checks: dict = field(default_factory=dict)
 
 

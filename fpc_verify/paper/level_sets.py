@@ -275,8 +275,4 @@ def world_maps(robot):
     from fpc_verify.paper.env_range import BoxKinematics
 
     kin = BoxKinematics(robot)
-
-    def z_box(box):
-        return kin.x_box([a for a, _ in box], [b for _, b in box])
-
-    return z_box, kin.x
+    return (lambda box: kin.x_box([a for a, _ in box], [b for _, b in box])), kin.x

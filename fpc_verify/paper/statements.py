@@ -127,8 +127,7 @@ def hypotheses(scenario, cert) -> list[str]:
             "A3 " + ("missing" if a3 is None else f"{a3.status}: {a3.evidence}")
             + " (Proposition 1' is proved along (14), which needs s_E(f_e) = f_e on W)"
         )  # fmt: skip
-    kinds = {t: g.saturation[t] for t in ("F", "P", "E")}
-    other = {t: k for t, k in kinds.items() if k not in ("sigma_s", "sigma_h")}
+    other = {t: g.saturation[t] for t in "FPE" if g.saturation[t] not in ("sigma_s", "sigma_h")}
     if other:
         out.append(
             f"the storage U is built in closed form for sigma_s and sigma_h only, not {other}"
@@ -142,7 +141,7 @@ def hypotheses(scenario, cert) -> list[str]:
 
 def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
     """The end-to-end statement 1' (spring) or 1'' (wall frame), evaluated or re-verified."""
-    from fpc_verify.paper.end_to_end import evaluate
+    from fpc_verify.paper.end_to_end import LASALLE, evaluate
 
     sid = "1'" if scenario.environment.kind == "spring" else "1''"
     frame = "spring" if sid == "1'" else "wall"
@@ -174,7 +173,7 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
             "Krawczyk box)"
         )
         verdict, status, reasons = CERTIFIED, CITED, []
-        evidence = [*r.evidence, f"cited: {r.cites}"]
+        evidence = [*r.evidence, f"cited: {LASALLE}"]
     else:  # the wording of a failure (lazily: only a statement that fails needs it)
         from fpc_verify.paper.statements_reasons import failed
 
