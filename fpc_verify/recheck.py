@@ -37,6 +37,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from fpc_verify.errors import InputError
+from fpc_verify.model.files import read_bytes_limited, read_json_limited  # issue 14's limits
 
 FORMAT = "fpc-verify certificate 1"
 #: Not recomputed by recheck (advice, or what recheck reads as input, or paths as typed, which
@@ -151,11 +152,9 @@ def load(path: str | Path) -> dict:
     """Read and validate a certificate (limits, JSON, schema); every problem is an InputError."""
     import jsonschema
 
-    from fpc_verify.model import files  # the limits of issue 14
-
     src = str(path)
     # NaN/Infinity are read here so that _check_values can name their field
-    doc = files.read_json_limited(path, "max_certificate_bytes", nan=True)
+    doc = read_json_limited(path, "max_certificate_bytes", nan=True)
     _check_values(src, doc)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(src, "format", f"not a fpc-verify certificate (expected {FORMAT!r})")
@@ -170,8 +169,6 @@ def load(path: str | Path) -> dict:
 
 def _files(src: str, doc: dict, checks: list, fails: list) -> dict[str, bytes]:
     """Read and hash both files (the digest of the bytes actually read)."""
-    from fpc_verify.model.files import read_bytes_limited
-
     out = {}
     for kind in ("scenario", "robot"):
         entry = doc["files"][kind]
@@ -188,8 +185,6 @@ def _files(src: str, doc: dict, checks: list, fails: list) -> dict[str, bytes]:
 
 def _same_robot(src: str, doc: dict, scenario, read: dict[str, bytes]) -> list[str]:
     """The robot the scenario loaded is the certified, hashed file (path and bytes)."""
-    from fpc_verify.model.files import read_bytes_limited
-
     used = Path(scenario.robot.source).resolve()
     named = Path(doc["files"]["robot"]["path"]).resolve()
     if used != named:
