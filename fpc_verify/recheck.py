@@ -37,6 +37,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from fpc_verify.errors import InputError
+from fpc_verify.model.files import read_bytes_limited, read_json_limited  # issue 14's limits
 
 FORMAT = "fpc-verify certificate 1"
 #: Not recomputed by recheck (advice, or what recheck reads as input, or paths as typed, which
@@ -128,36 +129,32 @@ MAX_DEPTH = 40
 SCHEMA_FILE = Path(__file__).with_name("certificate.schema.json")
 
 
-def _path(path) -> str:
-    from fpc_verify.recheck_errors import field_path  # only for a rejected file
-
-    return field_path(path)
-
-
 def _check_values(src: str, doc) -> None:
     """Depth and finiteness, iteratively (no recursion on hostile input)."""
     stack = [(doc, (), 0)]
     while stack:
         v, path, depth = stack.pop()
         if depth > MAX_DEPTH:
-            raise InputError(src, _path(path), f"nested deeper than {MAX_DEPTH} levels")
+            from fpc_verify.recheck_errors import field_path  # only for a rejected file
+
+            raise InputError(src, field_path(path), f"nested deeper than {MAX_DEPTH} levels")
         if isinstance(v, dict):
             stack += [(x, (*path, k), depth + 1) for k, x in v.items()]
         elif isinstance(v, list):
             stack += [(x, (*path, i), depth + 1) for i, x in enumerate(v)]
         elif isinstance(v, float) and not math.isfinite(v):
-            raise InputError(src, _path(path), "expected a finite number")
+            from fpc_verify.recheck_errors import field_path
+
+            raise InputError(src, field_path(path), "expected a finite number")
 
 
 def load(path: str | Path) -> dict:
     """Read and validate a certificate (limits, JSON, schema); every problem is an InputError."""
     import jsonschema
 
-    from fpc_verify.model import files  # the limits of issue 14
-
     src = str(path)
     # NaN/Infinity are read here so that _check_values can name their field
-    doc = files.read_json_limited(path, "max_certificate_bytes", nan=True)
+    doc = read_json_limited(path, "max_certificate_bytes", nan=True)
     _check_values(src, doc)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(src, "format", f"not a fpc-verify certificate (expected {FORMAT!r})")
@@ -172,8 +169,6 @@ def load(path: str | Path) -> dict:
 
 def _files(src: str, doc: dict, checks: list, fails: list) -> dict[str, bytes]:
     """Read and hash both files (the digest of the bytes actually read)."""
-    from fpc_verify.model.files import read_bytes_limited
-
     out = {}
     for kind in ("scenario", "robot"):
         entry = doc["files"][kind]
@@ -190,8 +185,6 @@ def _files(src: str, doc: dict, checks: list, fails: list) -> dict[str, bytes]:
 
 def _same_robot(src: str, doc: dict, scenario, read: dict[str, bytes]) -> list[str]:
     """The robot the scenario loaded is the certified, hashed file (path and bytes)."""
-    from fpc_verify.model.files import read_bytes_limited
-
     used = Path(scenario.robot.source).resolve()
     named = Path(doc["files"]["robot"]["path"]).resolve()
     if used != named:

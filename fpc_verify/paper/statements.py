@@ -127,8 +127,7 @@ def hypotheses(scenario, cert) -> list[str]:
             "A3 " + ("missing" if a3 is None else f"{a3.status}: {a3.evidence}")
             + " (Proposition 1' is proved along (14), which needs s_E(f_e) = f_e on W)"
         )  # fmt: skip
-    kinds = {t: g.saturation[t] for t in ("F", "P", "E")}
-    other = {t: k for t, k in kinds.items() if k not in ("sigma_s", "sigma_h")}
+    other = {t: g.saturation[t] for t in "FPE" if g.saturation[t] not in ("sigma_s", "sigma_h")}
     if other:
         out.append(
             f"the storage U is built in closed form for sigma_s and sigma_h only, not {other}"
@@ -142,7 +141,7 @@ def hypotheses(scenario, cert) -> list[str]:
 
 def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
     """The end-to-end statement 1' (spring) or 1'' (wall frame), evaluated or re-verified."""
-    from fpc_verify.paper.end_to_end import evaluate
+    from fpc_verify.paper.end_to_end import LASALLE, evaluate
 
     sid = "1'" if scenario.environment.kind == "spring" else "1''"
     frame = "spring" if sid == "1'" else "wall"
@@ -151,11 +150,12 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
         return entry(sid, NOT_CERTIFIED, NOT_REFUTED, TITLES[sid], pre, [], ASSUMPTIONS[sid])
     w = cert.condition("W")
     det_J = (w.status, w.evidence) if w is not None else (NOT_REFUTED, "W not evaluated")
-    if given is None:
-        r = evaluate(scenario, frame, sound_u_M(cert), det_J=det_J)
-    else:
-        wit = given.get("witness") if isinstance(given, dict) else None
-        r = evaluate(scenario, frame, sound_u_M(cert), det_J=det_J, witness=wit, search=False)
+    if given is None:  # certify: the searches (Newton for q*, obstructions)
+        from fpc_verify.paper.end_to_end_search import Search
+
+        r = evaluate(scenario, frame, sound_u_M(cert), det_J, search=Search())
+    else:  # recheck: the stored witness re-verified, nothing searched
+        r = evaluate(scenario, frame, sound_u_M(cert), det_J, given.get("witness"))
     ok = r.status == CITED and not pre
     numbers = {"V0_upper": r.V0_upper, "lhs_41": r.lhs_41, "u_M_lower": r.u_M_lower}
     if r.level:
@@ -173,7 +173,7 @@ def end_to_end_entry(scenario, cert, given: dict | None = None) -> dict:
             "Krawczyk box)"
         )
         verdict, status, reasons = CERTIFIED, CITED, []
-        evidence = [*r.evidence, f"cited: {r.cites}"]
+        evidence = [*r.evidence, f"cited: {LASALLE}"]
     else:  # the wording of a failure (lazily: only a statement that fails needs it)
         from fpc_verify.paper.statements_reasons import failed
 
@@ -240,19 +240,14 @@ def attach_statements(cert, scenario, given: list | None = None) -> list[str]:
     return notes
 
 
-def comparable(statements, skip_local: bool = False) -> list | None:
+def comparable(statements: list, skip_local: bool = False) -> list:
     """The statements without search output (obstructions); with ``skip_local``, without the
-    ``local`` entry (when recheck cannot re-verify it: it is left out, and recheck says so)."""
-    if not isinstance(statements, list):
-        return statements
-    out = []
-    for s in statements:
-        if isinstance(s, dict):
-            if skip_local and s.get("id") == "local":
-                continue
-            s = {k: v for k, v in s.items() if k != "obstructions"}
-            if isinstance(s.get("reasons"), list):
-                # (a JSON value that is no string never prints as "obstruction...")
-                s["reasons"] = [r for r in s["reasons"] if not str(r).startswith(SEARCH_PREFIX)]
-        out.append(s)
-    return out
+    ``local`` entry (when recheck cannot re-verify it: it is left out, and recheck says so).
+    A stored list has passed the schema: entries are objects with an ``id`` and string
+    ``reasons``."""
+    return [
+        {k: v for k, v in s.items() if k != "obstructions"}
+        | {"reasons": [r for r in s["reasons"] if not r.startswith(SEARCH_PREFIX)]}
+        for s in statements
+        if not (skip_local and s["id"] == "local")
+    ]
