@@ -25,8 +25,8 @@ box, all conditions, Proposition 1 and the end-to-end statement 1'). The wall-fr
 (robots/ur5_3_spring.toml: a URDF robot, 3 joints, the serial-chain model) load more, lazily,
 for what only they need; their counts are printed and held to their own budgets.
 
-The target is not reached yet: :func:`test_spring_recheck_within_the_target` is a strict
-``xfail`` (it fails as soon as the target is met, so that the marker is removed then).
+The target is met (3,929 code lines since the fifth session):
+:func:`test_spring_recheck_within_the_target` asserts it.
 """
 
 from __future__ import annotations
@@ -63,7 +63,14 @@ TARGET = 4000
 #: (ten-field Condition and SdpResult constructors, two readers of a term's saturations, two
 #: JSON readers). Spring: 5,795 -> 4,865 code lines, 8,248 -> 7,089 physical (4,869 and 7,100 after
 #: the constants of kernel.arb were rounded at a fixed precision).
-BUDGETS = {"spring": (4900, 7140), "wall": (5130, 7440), "ur5": (5760, 8330)}
+#: The fifth session (two rounds of three helpers, one per group: kernel, model, paper +
+#: recheck) cut by deleting dead code, merging repeats (one Sylvester test, one evaluator table
+#: per model, one sub-table reader with its keys, ...), simpler code for the same balls, and
+#: moving what only the search, the step engine or some certificate kinds need into modules
+#: loaded only then (kernel/velocity.py, periodic.py, steps.py, arb_nonsmooth.py, model/plane.py,
+#: paper/plane.py, paper/corrections.py, ...): spring 4,869 -> 3,929 code lines (7,100 -> 5,967
+#: physical), wall 5,093 -> 4,165, UR5 5,723 -> 4,794.
+BUDGETS = {"spring": (3960, 6010), "wall": (4200, 6350), "ur5": (4830, 7210)}
 
 BLOCKER = """
 import importlib.abc, sys
@@ -240,7 +247,6 @@ def test_recheck_without_solvers_and_within_the_line_budget(spring_measured):
     _within_budget("spring", spring_measured)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 10's target of 4,000 code lines is not reached")
 def test_spring_recheck_within_the_target(spring_measured):
     assert spring_measured["only"] <= TARGET, f"{spring_measured['only']} code lines"
 
