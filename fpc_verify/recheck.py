@@ -134,18 +134,16 @@ def _check_values(src: str, doc) -> None:
     stack = [(doc, (), 0)]
     while stack:
         v, path, depth = stack.pop()
-        if depth > MAX_DEPTH:
+        if depth > MAX_DEPTH or (isinstance(v, float) and not math.isfinite(v)):
             from fpc_verify.recheck_errors import field_path  # only for a rejected file
 
-            raise InputError(src, field_path(path), f"nested deeper than {MAX_DEPTH} levels")
+            deep = depth > MAX_DEPTH
+            why = f"nested deeper than {MAX_DEPTH} levels" if deep else "expected a finite number"
+            raise InputError(src, field_path(path), why)
         if isinstance(v, dict):
             stack += [(x, (*path, k), depth + 1) for k, x in v.items()]
         elif isinstance(v, list):
             stack += [(x, (*path, i), depth + 1) for i, x in enumerate(v)]
-        elif isinstance(v, float) and not math.isfinite(v):
-            from fpc_verify.recheck_errors import field_path
-
-            raise InputError(src, field_path(path), "expected a finite number")
 
 
 def load(path: str | Path) -> dict:
