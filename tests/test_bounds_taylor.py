@@ -80,8 +80,12 @@ def test_taylor_model_encloses(k, cx, cy, rx, ry, degree):
     lo = tm.lower() if isinstance(tm, TM) else tm
     rng = tm.range() if isinstance(tm, TM) else tm
     gen = np.random.default_rng(k)
-    pts = [(cx + a * rx, cy + b * ry) for a, b in gen.uniform(-1, 1, (25, 2))]
-    pts += [(cx + sx * rx, cy + sy * ry) for sx in (-1, 1) for sy in (-1, 1)]
+    ab = [*gen.uniform(-1, 1, (25, 2)), *[(sx, sy) for sx in (-1, 1) for sy in (-1, 1)]]
+    # the points in exact (40-digit) arithmetic: cx + rx in floats can round to a point just
+    # outside the box, where the enclosure owes nothing (hypothesis found one, 3e-21 outside)
+    with mpmath.workdps(40):
+        mp = mpmath.mpf
+        pts = [(mp(cx) + mp(a) * mp(rx), mp(cy) + mp(b) * mp(ry)) for a, b in ab]
     for p in pts:
         val = _mp(expr, p)
         assert mpmath.mpf(lo_float(lo)) <= val + mpmath.mpf(10) ** -30
